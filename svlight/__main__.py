@@ -1,0 +1,3 @@
+from svlight.cli import app
+
+app()

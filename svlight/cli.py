@@ -1,0 +1,184 @@
+"""The command line (typer): the only place that parses argv."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from svlight.pipeline.config import ConfigError, load_config, preset_config
+from svlight.pipeline.config_schema import Config
+from svlight.pipeline.runner import BuildError, BuildOptions, BuildReport, run_build
+from svlight.pipeline.store import Store
+from svlight.scenes.record import SceneError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="svlight: spatially-varying indoor lighting datasets (Garon et al. 2019).")
+err = Console(stderr=True)
+out = Console()
+
+WorkersOpt = typer.Option(None, "--workers", help="worker processes (0 = run in this process)")
+SchedulerOpt = typer.Option(None, "--scheduler", help="address of a running dask scheduler to join")
+ClusterOpt = typer.Option(None, "--cluster", help="local | threads | sync | slurm | pbs (overrides [cluster].kind)")
+OnlyOpt = typer.Option(None, "--only", help="run just this stage (its inputs must be built)")
+UntilOpt = typer.Option(None, "--until", help="run the stages up to and including this one")
+RetryOpt = typer.Option(False, "--retry-failed", help="re-run units recorded as failed")
+
+
+def _fail(message: str, code: int = 2) -> None:
+    err.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def _print_summary(report: BuildReport) -> None:
+    table = Table(title=f"build summary: {report.root}")
+    for col in ("stage", "planned", "ran", "ok", "rejected", "failed", "pending", "seconds"):
+        table.add_column(col, justify="right" if col != "stage" else "left")
+    for s in report.stages:
+        c = s.counts
+        table.add_row(s.name, str(s.planned), str(s.submitted), str(c.get("ok", 0)), str(c.get("rejected", 0)),
+                      str(c.get("failed", 0)), str(c.get("pending", 0)), f"{s.seconds:.1f}")
+    err.print(table)
+    for s in report.stages:
+        for line in s.failures:
+            err.print(f"[red]FAILED[/red] {line}", highlight=False, soft_wrap=True)
+    if report.failed:
+        err.print(f"[red]{report.failed} unit(s) failed[/red]; fix the input and re-run with --retry-failed")
+
+
+def _build(config: Config, out_root: str, only, until, workers, scheduler, cluster, retry_failed) -> None:
+    opts = BuildOptions(only=only, until=until, retry_failed=retry_failed, workers=workers,
+                        scheduler=scheduler, cluster=cluster)
+    try:
+        report = run_build(config, out_root, opts, console=err)
+    except (BuildError, ConfigError, SceneError) as exc:
+        _fail(str(exc))
+    _print_summary(report)
+    raise typer.Exit(report.exit_code)
+
+
+@app.command()
+def build(config: Path = typer.Argument(..., help="TOML config file"),
+          out_root: str = typer.Option(..., "--out", help="build root: a path or an fsspec URL"),
+          only: Optional[str] = OnlyOpt, until: Optional[str] = UntilOpt, workers: Optional[int] = WorkersOpt,
+          scheduler: Optional[str] = SchedulerOpt, cluster: Optional[str] = ClusterOpt,
+          retry_failed: bool = RetryOpt) -> None:
+    """Build (or resume) a dataset: only units without a manifest row are run."""
+    try:
+        cfg = load_config(config)
+    except ConfigError as exc:
+        _fail(str(exc))
+    _build(cfg, out_root, only, until, workers, scheduler, cluster, retry_failed)
+
+
+def smoke_config(root: str) -> Config:
+    """The smoke preset on the 2-room house through the mesh path."""
+    from svlight.scenes.smoke_house import write_smoke_house
+
+    repo_copy = Path(__file__).resolve().parent.parent / "tests" / "data" / "two_room_house.toml"
+    if repo_copy.exists():
+        sidecar = str(repo_copy)
+    else:  # installed without the repository: write the house next to the build
+        scene_dir = Path(root if "://" not in root else ".") / "_smoke_scene"
+        sidecar = write_smoke_house(str(scene_dir))
+    return preset_config("smoke", {"scenes": {"paths": [sidecar]}})
+
+
+@app.command()
+def smoke(out_root: str = typer.Option("out/smoke", "--out", help="build root"),
+          only: Optional[str] = OnlyOpt, until: Optional[str] = UntilOpt, workers: Optional[int] = WorkersOpt,
+          scheduler: Optional[str] = SchedulerOpt, cluster: Optional[str] = ClusterOpt,
+          retry_failed: bool = RetryOpt) -> None:
+    """The CI smoke build on the 2-room house (tiny sizes); re-running it resumes."""
+    _build(smoke_config(out_root), out_root, only, until, workers, scheduler, cluster, retry_failed)
+
+
+@app.command()
+def status(root: str = typer.Argument(..., help="build root"),
+           as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
+           show_failures: bool = typer.Option(False, "--failures", help="list failed units")) -> None:
+    """Per stage: ok / rejected / failed / pending units, read from manifests and plans only."""
+    from svlight.data_manifests.query import build_status, failures, rejections
+
+    store = Store(root)
+    stages = build_status(store)
+    if not stages:
+        _fail(f"{root}: no build found (no manifests or plans)")
+    if as_json:
+        doc = {s.stage: {**s.as_dict(), "rejections": dict(rejections(store, s.stage))} for s in stages}
+        if show_failures:
+            for s in stages:
+                doc[s.stage]["failures"] = failures(store, s.stage)
+        out.print_json(json.dumps(doc))
+        return
+    table = Table(title=f"status: {root}")
+    for col in ("stage", "planned", "ok", "rejected", "failed", "pending", "items ok", "stale"):
+        table.add_column(col, justify="left" if col == "stage" else "right")
+    for s in stages:
+        u = s.units
+        table.add_row(s.stage, "-" if s.planned is None else str(s.planned), str(u.get("ok", 0)),
+                      str(u.get("rejected", 0)), str(u.get("failed", 0)), str(u.get("pending", 0)),
+                      str(s.items.get("ok", 0)), str(s.stale))
+    out.print(table)
+    for s in stages:
+        for reason, n in rejections(store, s.stage).most_common(5):
+            out.print(f"  {s.stage} rejected x{n}: {reason}", highlight=False)
+        if show_failures or s.units.get("failed"):
+            for f in failures(store, s.stage)[:20]:
+                out.print(f"  [red]{s.stage} {f['unit_id']}[/red]: {f['error_class']}: {f['error_message']}",
+                          highlight=False, soft_wrap=True)
+
+
+@app.command()
+def verify(root: str = typer.Argument(..., help="build root")) -> None:
+    """Check every row's data and checksums, find orphans, print the build's content digest."""
+    from svlight.pipeline.verify import verify as run_verify
+
+    report = run_verify(Store(root))
+    for p in report.problems[:50]:
+        err.print(f"[red]problem[/red] {p}", highlight=False, soft_wrap=True)
+    if len(report.problems) > 50:
+        err.print(f"... and {len(report.problems) - 50} more problems")
+    out.print(f"rows {report.rows}, arrays checked {report.arrays_checked}, files checked {report.files_checked}",
+              highlight=False)
+    out.print(f"digest {report.digest}", highlight=False)
+    out.print("clean" if report.clean else f"NOT CLEAN: {len(report.problems)} problem(s)", highlight=False)
+    raise typer.Exit(0 if report.clean else 1)
+
+
+@app.command()
+def gc(root: str = typer.Argument(..., help="build root"),
+       stale: bool = typer.Option(False, "--stale", help="also drop units outside the last build's plan"),
+       dry_run: bool = typer.Option(False, "--dry-run", help="only list what would be removed")) -> None:
+    """Remove data without a manifest row (killed units, temp files); optionally stale units."""
+    from svlight.pipeline.gc import gc as run_gc
+
+    report = run_gc(Store(root), stale=stale, dry_run=dry_run)
+    for r in report.removed:
+        out.print(("would remove " if dry_run else "removed ") + r, highlight=False)
+    out.print(f"{len(report.removed)} item(s) {'to remove' if dry_run else 'removed'}")
+
+
+@app.command()
+def compact(root: str = typer.Argument(..., help="build root")) -> None:
+    """Merge each stage's manifest part files into one Parquet file."""
+    from svlight.data_manifests.io import compact as run_compact
+    from svlight.data_manifests.io import stage_names_on_disk
+
+    store = Store(root)
+    for stage in stage_names_on_disk(store):
+        n = run_compact(store, stage)
+        out.print(f"{stage}: merged {n} part file(s)")
+
+
+def main() -> None:  # pragma: no cover - console entry
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(app())

@@ -1,0 +1,195 @@
+"""Typed configuration sections: every paper parameter is a named default (DESIGN.md §1).
+
+Field metadata:
+- ``range``: inclusive (low, high) bounds for a number, or for both ends of a (low, high) pair;
+- ``choices``: the allowed strings;
+- ``ordered=False``: a pair that is not a (low, high) range (e.g. width x height);
+- ``key=False``: left out of unit keys (e.g. input paths, whose content digests are keyed instead).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+def opt(default: Any, *, range: tuple[float, float] | None = None, choices: tuple[str, ...] | None = None,
+        key: bool = True, ordered: bool = True, doc: str = "") -> Any:
+    """A config field with validation metadata (``ordered``: a (low, high) pair must have low ≤ high)."""
+    meta = {"range": range, "choices": choices, "key": key, "ordered": ordered, "doc": doc}
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass
+class BuildConfig:
+    seed: int = opt(0, range=(0, 2**62), doc="global seed; every unit's generator is seeded from its key")
+    name: str = opt("svlight", key=False, doc="dataset name shown in the card")
+
+
+@dataclass
+class ProceduralConfig:
+    n_rooms: int = opt(0, range=(0, 32), doc="force a room count; 0 draws from [min_rooms, max_rooms]")
+    min_rooms: int = opt(1, range=(1, 32))
+    max_rooms: int = opt(4, range=(1, 32))
+    room_size: tuple[float, float] = opt((3.0, 6.0), range=(1.5, 30.0), doc="room width/depth range, m")
+    room_height: tuple[float, float] = opt((2.5, 3.0), range=(2.0, 6.0), doc="ceiling height range, m")
+    furniture_per_room: tuple[int, int] = opt((1, 4), range=(0, 12))
+    window_probability: float = opt(0.6, range=(0.0, 1.0), doc="per exterior wall")
+    lamp_probability: float = opt(0.3, range=(0.0, 1.0))
+    lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8))
+    light_base_radiance: float = opt(0.05, range=(1e-6, 1e3),
+                                     doc="emitter radiance before the lights stage's e~U[100,500] rescale")
+
+
+@dataclass
+class ScenesConfig:
+    source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml"))
+    n_houses: int = opt(8, range=(1, 10_000_000), doc="procedural houses to generate")
+    seed: int = opt(0, range=(0, 2**31 - 1), doc="procedural generator seed")
+    paths: list = opt([], key=False, doc="mesh sidecars / XML files or folders (content is keyed, not the path)")
+    procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
+
+
+@dataclass
+class RenderConfig:
+    variant: str = opt("auto", choices=("auto", "cuda_ad_rgb", "llvm_ad_rgb", "scalar_rgb"), key=False,
+                       doc="Mitsuba variant; renders are keyed on content, not on the backend")
+    threads: int = opt(0, range=(0, 1024), key=False, doc="Dr.Jit threads per worker; 0 = the worker's cores")
+
+
+@dataclass
+class PanoramasConfig:
+    count: int = opt(200, range=(0, 100_000), doc="sunsky panoramas in the pool (paper: 200)")
+    height: int = opt(256, range=(8, 8192))
+    width: int = opt(512, range=(16, 16384))
+    hdri_dir: str = opt("", key=False, doc="folder of user EXR/HDR panoramas added to the pool")
+    sun_elevation_deg: tuple[float, float] = opt((5.0, 70.0), range=(-10.0, 90.0))
+    turbidity: tuple[float, float] = opt((2.0, 6.0), range=(1.0, 10.0))
+    ground_albedo: tuple[float, float] = opt((0.1, 0.4), range=(0.0, 1.0))
+    sun_scale: float = opt(1.0, range=(0.0, 100.0))
+    sky_scale: float = opt(1.0, range=(0.0, 100.0))
+
+
+@dataclass
+class LightsConfig:
+    scale_range: tuple[float, float] = opt((100.0, 500.0), range=(0.0, 1e6), doc="e ~ U[low, high] per emitter")
+    variants_per_house: int = opt(1, range=(1, 1000), doc="lighting variants (scenes) per house")
+    remove_erroneous: bool = opt(True, doc="drop floor/wall/ceiling area emitters (paper §3.2)")
+    window_scale: float = opt(1.0, range=(0.0, 1e6), doc="multiplier on the outdoor panorama")
+
+
+@dataclass
+class CamerasConfig:
+    per_room: int = opt(2, range=(1, 1000))
+    height_m: tuple[float, float] = opt((1.2, 1.8), range=(0.1, 10.0))
+    pitch_deg: tuple[float, float] = opt((-15.0, 10.0), range=(-89.0, 89.0))
+    fov_deg: tuple[float, float] = opt((50.0, 70.0), range=(10.0, 150.0), doc="horizontal field of view")
+    min_wall_distance: float = opt(0.5, range=(0.0, 10.0), doc="m; closer views are rejected")
+    max_single_surface_fraction: float = opt(0.7, range=(0.0, 1.0))
+    max_tries: int = opt(20, range=(1, 10_000))
+
+
+@dataclass
+class CameraRenderConfig:
+    width: int = opt(640, range=(8, 8192))
+    height: int = opt(480, range=(8, 8192))
+    spp: int = opt(512, range=(1, 1 << 20))
+    integrator: str = opt("path", choices=("path", "bdpt"))
+    max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
+
+
+@dataclass
+class ProbeSamplingConfig:
+    border: float = opt(0.05, range=(0.0, 0.45), doc="image fraction excluded at each border")
+    offset_m: float = opt(0.10, range=(0.0, 2.0), doc="probe offset along the camera-facing normal")
+    max_tries: int = opt(10, range=(1, 10_000), doc="redraws per quadrant before rejecting it")
+
+
+@dataclass
+class ProbesConfig:
+    face_size: int = opt(64, range=(2, 4096))
+    spp: int = opt(1024, range=(1, 1 << 20))
+    integrator: str = opt("path", choices=("path", "bdpt"))
+    max_depth: int = opt(-1, range=(-1, 1024))
+    far_m: float = opt(20.0, range=(0.1, 1e5), doc="depth given to texels that see no surface")
+
+
+@dataclass
+class FilterConfig:
+    min_mean_intensity: float = opt(0.01, range=(0.0, 1e6),
+                                    doc="mean over texels and RGB channels, solid-angle weighted")
+
+
+@dataclass
+class ShConfig:
+    lmax: int = opt(5, range=(0, 10))
+    batch_size: int = opt(64, range=(1, 100_000), doc="probes per sh_fit unit")
+
+
+@dataclass
+class SplitConfig:
+    val_fraction: float = opt(0.104, range=(0.0, 1.0), doc="paper: 2,800 of 26,800 images")
+    salt: str = opt("svlight-split-v1")
+
+
+@dataclass
+class TrainConfig:
+    image_size: tuple[int, int] = opt((341, 256), range=(16, 4096), ordered=False, doc="global path input, width x height")
+    patch_size: int = opt(150, range=(16, 1024))
+    mask_size: tuple[int, int] = opt((16, 21), range=(1, 256), ordered=False, doc="coordinate mask rows x cols")
+    batch_size: int = opt(20, range=(1, 4096))
+    lr: float = opt(1e-4, range=(0.0, 1.0))
+    lr_late: float = opt(1e-5, range=(0.0, 1.0))
+    epochs: int = opt(60, range=(0, 100_000))
+    epochs_late: int = opt(30, range=(0, 100_000))
+    betas: tuple[float, float] = opt((0.9, 0.999), range=(0.0, 1.0), ordered=False)
+    exposure: tuple[float, float] = opt((0.16, 3.0), range=(1e-4, 1e4))
+    gamma: tuple[float, float] = opt((1.8, 2.4), range=(0.1, 10.0))
+    loader_workers: int = opt(2, range=(0, 256))
+    max_steps: int = opt(0, range=(0, 1 << 40), doc="stop after this many steps; 0 = the full schedule")
+
+
+@dataclass
+class EvaluateConfig:
+    bootstrap: int = opt(1000, range=(10, 1_000_000))
+    ci: float = opt(0.95, range=(0.5, 0.9999))
+    center_fraction: float = opt(0.25, range=(0.0, 1.0),
+                                 doc="a probe is 'center' when within this fraction of the image diagonal of the centre")
+
+
+@dataclass
+class ClusterConfig:
+    kind: str = opt("local", choices=("local", "threads", "sync", "scheduler", "slurm", "pbs"), key=False)
+    workers: int = opt(0, range=(0, 100_000), key=False, doc="0 = one per core")
+    scheduler: str = opt("", key=False, doc="address of a running dask scheduler")
+    retries: int = opt(2, range=(0, 100), key=False, doc="re-runs of a unit whose worker died")
+    max_in_flight: int = opt(0, range=(0, 1_000_000), key=False, doc="0 = 4 x workers")
+    jobs: int = opt(1, range=(1, 100_000), key=False, doc="jobqueue: jobs to start")
+    cores: int = opt(8, range=(1, 1024), key=False, doc="jobqueue: cores per job")
+    memory: str = opt("16GB", key=False)
+    walltime: str = opt("24:00:00", key=False)
+    queue: str = opt("", key=False)
+    account: str = opt("", key=False)
+    python: str = opt("", key=False, doc="python on the compute nodes; empty = this one")
+    job_extra: list = opt([], key=False, doc="extra scheduler directives")
+
+
+@dataclass
+class Config:
+    build: BuildConfig = field(default_factory=BuildConfig)
+    scenes: ScenesConfig = field(default_factory=ScenesConfig)
+    render: RenderConfig = field(default_factory=RenderConfig)
+    panoramas: PanoramasConfig = field(default_factory=PanoramasConfig)
+    lights: LightsConfig = field(default_factory=LightsConfig)
+    cameras: CamerasConfig = field(default_factory=CamerasConfig)
+    camera_render: CameraRenderConfig = field(default_factory=CameraRenderConfig)
+    probe_sampling: ProbeSamplingConfig = field(default_factory=ProbeSamplingConfig)
+    probes: ProbesConfig = field(default_factory=ProbesConfig)
+    filter: FilterConfig = field(default_factory=FilterConfig)
+    sh: ShConfig = field(default_factory=ShConfig)
+    split: SplitConfig = field(default_factory=SplitConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    cluster: ClusterConfig = field(default_factory=ClusterConfig)

@@ -1,0 +1,71 @@
+"""``svlight gc``: remove what no manifest row vouches for (and, on request, stale units)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
+                                       table_to_bytes)
+from svlight.data_manifests.query import plan_keys
+from svlight.pipeline.store import TMP_MARK, Store
+from svlight.pipeline.verify import unit_dirs
+
+
+@dataclass
+class GcReport:
+    removed: list[str] = field(default_factory=list)
+
+
+def _drop_stale_rows(store: Store, stage: str, keep: set[str], report: GcReport, dry_run: bool) -> None:
+    for name in store.ls(f"manifests/{stage}"):
+        rel = f"manifests/{stage}/{name}"
+        if name.startswith(PART_PREFIX) and name[len(PART_PREFIX):-len(".parquet")] not in keep:
+            report.removed.append(rel)
+            if not dry_run:
+                store.rm(rel)
+        elif name.startswith(COMPACTED_PREFIX):
+            table = read_stage(store, stage)  # compacted rows outside the plan: rewrite without them
+            if table is None:
+                continue
+            stale = pc.invert(pc.is_in(table["unit_key"], value_set=pa.array(sorted(keep), pa.string())))
+            n = pc.sum(stale).as_py() or 0
+            if n and not dry_run:
+                kept = table.filter(pc.invert(stale))
+                store.put_atomic(rel, table_to_bytes(kept))
+            if n:
+                report.removed.append(f"{rel} ({n} stale rows)")
+
+
+def gc(store: Store, stale: bool = False, dry_run: bool = False) -> GcReport:
+    report = GcReport()
+    for stage in stage_names_on_disk(store):
+        for name in store.ls(f"manifests/{stage}"):
+            if TMP_MARK in name:
+                report.removed.append(f"manifests/{stage}/{name}")
+                if not dry_run:
+                    store.rm(f"manifests/{stage}/{name}")
+        if stale:
+            keep = plan_keys(store, stage)
+            if keep is not None:
+                _drop_stale_rows(store, stage, keep, report, dry_run)
+    referenced: set[str] = set()
+    for stage in stage_names_on_disk(store):
+        table = read_stage(store, stage, ["array_path", "checksums"])
+        if table is None:
+            continue
+        for row in table.to_pylist():
+            if row["array_path"]:
+                referenced.add(row["array_path"])
+            sums = json.loads(row["checksums"] or "{}")
+            referenced.update(k[5:].rsplit("/", 1)[0] for k in sums if k.startswith("file:"))
+    for top in ("arrays", "outputs"):
+        for _stage, dirs in unit_dirs(store, top).items():
+            for d in sorted(dirs - referenced):
+                report.removed.append(d)
+                if not dry_run:
+                    store.rm(d)
+    return report

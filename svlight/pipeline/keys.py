@@ -1,0 +1,71 @@
+"""Content-addressed unit keys and the seeds derived from them (DESIGN.md §3)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+KEY_LENGTH = 32  # hex characters: 128 bits, plenty against collisions, short in paths
+
+
+def canonical_json(obj: Any) -> str:
+    """Deterministic JSON: sorted keys, no whitespace, floats as repr, NaN refused."""
+
+    def norm(o: Any) -> Any:
+        if isinstance(o, dict):
+            return {str(k): norm(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [norm(v) for v in o]
+        if isinstance(o, (np.integer,)):
+            return int(o)
+        if isinstance(o, (float, np.floating)):
+            if not math.isfinite(float(o)):
+                raise ValueError(f"non-finite float {o!r} cannot be keyed")
+            return float(o)
+        return o
+
+    return json.dumps(norm(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def sha256_hex(data: bytes | str) -> str:
+    if isinstance(data, str):
+        data = data.encode()
+    return hashlib.sha256(data).hexdigest()
+
+
+def unit_key(stage: str, version: int, config_slice: dict[str, Any], input_keys: list[str] | tuple[str, ...],
+             seed: int, unit_id: str) -> str:
+    """Hash of {stage, version, config slice, input keys, seed, unit id}."""
+    payload = {
+        "stage": stage,
+        "version": version,
+        "config": config_slice,
+        "inputs": sorted(input_keys),
+        "seed": seed,
+        "unit": unit_id,
+    }
+    return sha256_hex(canonical_json(payload))[:KEY_LENGTH]
+
+
+def rng_for_key(key: str, *salt: str) -> np.random.Generator:
+    """The unit's only source of randomness: a generator seeded from its key."""
+    digest = hashlib.sha256(("/".join((key, *salt))).encode()).digest()
+    return np.random.default_rng(np.frombuffer(digest, dtype=np.uint32).tolist())
+
+
+def seed_for_key(key: str, *salt: str) -> int:
+    """A 31-bit integer seed (e.g. for Mitsuba's sampler) derived from the key."""
+    return int(sha256_hex("/".join((key, *salt)))[:8], 16) & 0x7FFFFFFF
+
+
+def array_checksum(arr: np.ndarray) -> str:
+    """Checksum over dtype, shape and C-order bytes of an array."""
+    a = np.ascontiguousarray(arr)
+    h = hashlib.sha256()
+    h.update(f"{a.dtype.str}|{a.shape}|".encode())
+    h.update(a.tobytes())
+    return h.hexdigest()[:KEY_LENGTH]

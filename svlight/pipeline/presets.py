@@ -1,0 +1,34 @@
+"""Named presets: overrides on top of the paper defaults in ``config_schema``.
+
+- ``paper``: the paper's settings (DESIGN.md §1), unchanged.
+- ``demo``: a laptop-sized build: a handful of procedural houses at reduced resolution and spp.
+- ``smoke``: the CI smoke build: the 2-room house through the mesh path at tiny sizes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "demo": {
+        "build": {"name": "svlight-demo"},
+        "scenes": {"source": "procedural", "n_houses": 6, "procedural": {"max_rooms": 3}},
+        "panoramas": {"count": 8, "height": 128, "width": 256},
+        "cameras": {"per_room": 1},
+        "camera_render": {"width": 320, "height": 240, "spp": 64},
+        "probes": {"face_size": 32, "spp": 128},
+        "sh": {"batch_size": 32},
+    },
+    "smoke": {
+        "build": {"name": "svlight-smoke"},
+        "scenes": {"source": "mesh", "n_houses": 1},
+        "panoramas": {"count": 2, "height": 32, "width": 64},
+        "cameras": {"per_room": 1},
+        "camera_render": {"width": 64, "height": 48, "spp": 8},
+        "probes": {"face_size": 8, "spp": 16},
+        "sh": {"batch_size": 16},
+        "train": {"batch_size": 4, "max_steps": 4, "loader_workers": 0},
+        "evaluate": {"bootstrap": 100},
+    },
+}

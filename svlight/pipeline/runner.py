@@ -1,0 +1,267 @@
+"""The build's control loop: plan every stage in DAG order, run only the missing units.
+
+Planning reads upstream manifests only; a unit is missing when no part file carries its
+key. Stages run one after another (a stage's units are planned from its upstream rows);
+within a stage, units run in parallel on the executor.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Iterator
+
+import pyarrow as pa
+import pyarrow.compute as pc
+from rich.console import Console
+
+from svlight.data_manifests.io import read_stage, unit_statuses, write_plan
+from svlight.pipeline.cluster import open_executor, resolve_choice
+from svlight.pipeline.config import config_to_dict, keyed_slice
+from svlight.pipeline.config_schema import Config
+from svlight.pipeline.dag import StageGraph
+from svlight.pipeline.execute import UnitOutcome, UnitTask
+from svlight.pipeline.keys import unit_key
+from svlight.pipeline.progress import StageProgress
+from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
+from svlight.pipeline.stage import PlanContext, Stage, UnitSpec
+from svlight.pipeline.status import Status
+from svlight.pipeline.store import CONFIG_SNAPSHOT, LOCK_FILE, TMP_MARK, Store
+
+
+
+MAX_FAILURE_LINES = 20
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+@dataclass
+class BuildOptions:
+    only: str | None = None
+    until: str | None = None
+    retry_failed: bool = False
+    workers: int | None = None
+    scheduler: str | None = None
+    cluster: str | None = None
+    registry: str = DEFAULT_REGISTRY
+
+
+@dataclass
+class StageReport:
+    name: str
+    planned: int = 0
+    submitted: int = 0
+    counts: Counter = field(default_factory=Counter)  # final unit statuses over the plan
+    failures: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+@dataclass
+class BuildReport:
+    root: str
+    stages: list[StageReport] = field(default_factory=list)
+
+    @property
+    def failed(self) -> int:
+        return sum(s.counts.get(Status.FAILED.value, 0) for s in self.stages)
+
+    @property
+    def submitted(self) -> int:
+        return sum(s.submitted for s in self.stages)
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.failed else 0
+
+
+def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, UnitSpec]:
+    """Key every unit a stage plans; unit ids must be unique within the stage."""
+    cslice = keyed_slice(config, stage.config)
+    seed = config.build.seed
+    out: dict[str, UnitSpec] = {}
+    seen: set[str] = set()
+    for spec in stage.plan(ctx):
+        if spec.unit_id in seen:
+            raise BuildError(f"stage '{stage.name}' planned unit id '{spec.unit_id}' twice")
+        seen.add(spec.unit_id)
+        out[unit_key(stage.name, stage.version, cslice, spec.inputs, seed, spec.unit_id)] = spec
+    return out
+
+
+class _BuildLock:
+    """One build per root at a time: a lock file naming the holder; stale locks are taken over."""
+
+    def __init__(self, store: Store):
+        self.store = store
+
+    def __enter__(self) -> "_BuildLock":
+        me = {"host": socket.gethostname(), "pid": os.getpid()}
+        if self.store.exists(LOCK_FILE):
+            try:
+                holder = json.loads(self.store.read_bytes(LOCK_FILE))
+            except (ValueError, OSError):
+                holder = {}
+            if holder.get("host") == me["host"] and _pid_alive(int(holder.get("pid", -1))) \
+                    and holder.get("pid") != me["pid"]:
+                raise BuildError(f"{self.store.url}: another build (pid {holder['pid']}) is running on this root")
+        self.store.put_atomic(LOCK_FILE, json.dumps(me).encode())
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.store.rm(LOCK_FILE)
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_temp_files(store: Store) -> int:
+    """Delete half-written temp files left by a killed process (never a committed file)."""
+    n = 0
+    for stage in store.ls("manifests"):
+        for name in store.ls(f"manifests/{stage}"):
+            if TMP_MARK in name:
+                store.rm(f"manifests/{stage}/{name}")
+                n += 1
+    for folder in ("plans", ""):
+        for name in store.ls(folder):
+            if TMP_MARK in name:
+                store.rm(f"{folder}/{name}" if folder else name)
+                n += 1
+    return n
+
+
+def write_snapshot(store: Store, config: Config, registry: str) -> None:
+    from svlight import __version__
+
+    doc = {"config": config_to_dict(config), "registry": registry, "svlight_version": __version__}
+    store.put_atomic(CONFIG_SNAPSHOT, json.dumps(doc, indent=1, sort_keys=True).encode())
+
+
+def current_rows(store: Store, stage: str, keys: set[str], ok_only: bool = True) -> pa.Table | None:
+    """Rows of a stage whose unit is in ``keys`` (the current plan), optionally only ok rows."""
+    table = read_stage(store, stage)
+    if table is None:
+        return None
+    mask = pc.is_in(table["unit_key"], value_set=pa.array(sorted(keys), pa.string()))
+    if ok_only:
+        mask = pc.and_(mask, pc.equal(table["status"], Status.OK.value))
+    return table.filter(mask)
+
+
+def run_build(config: Config, root: str, opts: BuildOptions | None = None,
+              console: Console | None = None) -> BuildReport:
+    """Build (or resume) every selected stage under ``root``."""
+    opts = opts or BuildOptions()
+    console = console or Console(stderr=True)
+    store = Store(root)
+    graph = StageGraph(load_stages(opts.registry))
+    selected = graph.select(opts.only, opts.until)
+    to_plan = set(selected).union(*(graph.upstream(s) for s in selected))
+    report = BuildReport(root=store.url)
+    choice = resolve_choice(config.cluster, workers=opts.workers, scheduler=opts.scheduler, kind=opts.cluster,
+                            in_memory_root=store.url.startswith("memory://"))
+    cfg_dict = config_to_dict(config)
+    planned: dict[str, dict[str, UnitSpec]] = {}
+    row_cache: dict[str, pa.Table | None] = {}
+
+    def upstream(name: str) -> pa.Table | None:
+        if name not in planned:
+            raise BuildError(f"stage '{name}' has not been planned yet")
+        if name not in row_cache:
+            row_cache[name] = current_rows(store, name, set(planned[name]))
+        return row_cache[name]
+
+    with _BuildLock(store), _LazyExecutor(config, choice, console) as lazy:
+        remove_temp_files(store)
+        write_snapshot(store, config, opts.registry)
+        for name in graph.order:
+            if name not in to_plan:
+                continue
+            stage = graph[name]
+            specs = plan_stage(stage, PlanContext(config, store, upstream), config)
+            planned[name] = specs
+            write_plan(store, name, list(specs), [s.unit_id for s in specs.values()])
+            if name not in selected:
+                continue
+            rep = StageReport(name, planned=len(specs))
+            statuses = unit_statuses(store, name)
+            todo = [k for k in specs if k not in statuses
+                    or (opts.retry_failed and statuses[k] == Status.FAILED.value)]
+            rep.submitted = len(todo)
+            t0 = time.perf_counter()
+            if todo:
+                executor, threads = lazy.get()
+                prog = StageProgress(console, name, len(todo), len(specs) - len(todo))
+
+                def tasks() -> Iterator[UnitTask]:
+                    for k in todo:
+                        yield UnitTask(opts.registry, name, k, specs[k], cfg_dict, store.url,
+                                       config.render.threads or threads)
+
+                def on_outcome(o: UnitOutcome) -> None:
+                    prog.update(o.status)
+                    if o.status == Status.FAILED.value and len(rep.failures) < MAX_FAILURE_LINES:
+                        rep.failures.append(f"{name} {o.unit_id}: {o.message}")
+
+                try:
+                    executor.run(tasks(), on_outcome)
+                finally:
+                    prog.close()
+            else:
+                StageProgress(console, name, 0, len(specs))
+            rep.seconds = time.perf_counter() - t0
+            final = unit_statuses(store, name) if todo else statuses
+            rep.counts = Counter(final[k] if k in final else Status.PENDING.value for k in specs)
+            if rep.counts.get(Status.FAILED.value) and not rep.failures:
+                rep.failures.extend(_recorded_failures(store, name, set(specs)))
+            row_cache.pop(name, None)
+            report.stages.append(rep)
+    return report
+
+
+def _recorded_failures(store: Store, stage: str, keys: set[str]) -> list[str]:
+    table = current_rows(store, stage, keys, ok_only=False)
+    if table is None:
+        return []
+    failed = table.filter(pc.equal(table["status"], Status.FAILED.value))
+    lines = [f"{stage} {r['unit_id']}: {r['error_class']}: {r['error_message']} (recorded earlier; --retry-failed)"
+             for r in failed.select(["unit_id", "error_class", "error_message"]).to_pylist()]
+    return lines[:MAX_FAILURE_LINES]
+
+
+class _LazyExecutor:
+    """Starts the cluster only when some stage has work, so a no-op re-run costs no startup."""
+
+    def __init__(self, config: Config, choice, console: Console):
+        self.config, self.choice, self.console = config, choice, console
+        self._cm = None
+        self._value = None
+
+    def get(self):
+        if self._value is None:
+            self.console.print(f"starting executor: {self.choice.kind} ({self.choice.workers} worker(s))")
+            self._cm = open_executor(self.config.cluster, self.choice)
+            self._value = self._cm.__enter__()
+        return self._value
+
+    def __enter__(self) -> "_LazyExecutor":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._cm is not None:
+            self._cm.__exit__(*exc)

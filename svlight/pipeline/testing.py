@@ -1,0 +1,60 @@
+"""A small DAG of cheap stages for exercising the engine (tests and benchmarks).
+
+``numbers`` makes one unit per integer (count = ``scenes.n_houses``), ``squares`` writes
+each square as an array, ``total`` sums them in one unit. A unit id listed in
+``scenes.paths`` as ``"fail:<id>"`` fails, so error handling can be tested.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable
+
+import numpy as np
+import pyarrow as pa
+
+from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
+
+REGISTRY = "svlight.pipeline.testing:STAGES"
+
+
+def _plan_numbers(ctx: PlanContext) -> Iterable[UnitSpec]:
+    for i in range(ctx.config.scenes.n_houses):
+        yield UnitSpec(unit_id=f"n{i:06d}", params={"i": i})
+
+
+def _run_numbers(ctx: UnitContext) -> list[dict[str, Any]]:
+    if f"fail:{ctx.unit_id}" in ctx.config.scenes.paths:
+        raise ValueError(f"unit {ctx.unit_id} was told to fail")
+    return [{"value": int(ctx.params["i"]), "noise": float(ctx.rng.random())}]
+
+
+def _plan_squares(ctx: PlanContext) -> Iterable[UnitSpec]:
+    for row in ctx.row_dicts("numbers"):
+        yield UnitSpec(unit_id=row["unit_id"], inputs=(row["unit_key"],), params={"value": row["value"]})
+
+
+def _run_squares(ctx: UnitContext) -> list[dict[str, Any]]:
+    v = ctx.params["value"]
+    ctx.write_arrays({"square": np.full((2, 3), v * v, np.int64)})
+    return [{"square": v * v}]
+
+
+def _plan_total(ctx: PlanContext) -> Iterable[UnitSpec]:
+    rows = ctx.row_dicts("squares")
+    if rows:
+        yield UnitSpec(unit_id="total", inputs=tuple(r["unit_key"] for r in rows),
+                       params={"squares": [r["square"] for r in rows]})
+
+
+def _run_total(ctx: UnitContext) -> list[dict[str, Any]]:
+    return [{"total": int(sum(ctx.params["squares"]))}]
+
+
+STAGES = (
+    Stage("numbers", 1, (), ("scenes",), "integer", pa.schema([("value", pa.int64()), ("noise", pa.float64())]),
+          _plan_numbers, _run_numbers),
+    Stage("squares", 1, ("numbers",), ("build",), "integer", pa.schema([("square", pa.int64())]),
+          _plan_squares, _run_squares),
+    Stage("total", 1, ("squares",), ("split",), "all", pa.schema([("total", pa.int64())]),
+          _plan_total, _run_total),
+)
