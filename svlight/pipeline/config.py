@@ -133,9 +133,21 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Co
     if overrides:
         data = _deep_merge(data, overrides)
     try:
-        return config_from_dict(data)
+        cfg = config_from_dict(data)
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
+    return resolve_paths(cfg, p.resolve().parent)
+
+
+def resolve_paths(cfg: Config, base: Path) -> Config:
+    """Make the config's input paths absolute, relative ones taken from the config file's folder."""
+
+    def absolute(x: str) -> str:
+        return x if (not x or "://" in x or Path(x).is_absolute()) else str((base / x).resolve())
+
+    cfg.scenes.paths = [absolute(x) for x in cfg.scenes.paths]
+    cfg.panoramas.hdri_dir = absolute(cfg.panoramas.hdri_dir)
+    return cfg
 
 
 def preset_config(name: str, overrides: dict[str, Any] | None = None) -> Config:
