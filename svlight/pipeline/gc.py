@@ -12,7 +12,7 @@ from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage
                                        table_to_bytes)
 from svlight.data_manifests.query import plan_keys
 from svlight.pipeline.store import TMP_MARK, Store
-from svlight.pipeline.verify import unit_dirs
+from svlight.pipeline.verify import output_dirs, unit_dirs
 
 
 @dataclass
@@ -61,7 +61,7 @@ def gc(store: Store, stale: bool = False, dry_run: bool = False) -> GcReport:
             if row["array_path"]:
                 referenced.add(row["array_path"])
             sums = json.loads(row["checksums"] or "{}")
-            referenced.update(k[5:].rsplit("/", 1)[0] for k in sums if k.startswith("file:"))
+            referenced.update(output_dirs(sums))
     for top in ("arrays", "outputs"):
         for _stage, dirs in unit_dirs(store, top).items():
             for d in sorted(dirs - referenced):

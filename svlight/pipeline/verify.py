@@ -41,10 +41,30 @@ def unit_dirs(store: Store, top: str) -> dict[str, set[str]]:
     return out
 
 
+def output_dirs(checksums: dict[str, str]) -> set[str]:
+    """The key-named output folders (outputs/<stage>/<key>) a row's file/zarr checksums point into."""
+    out = set()
+    for k in checksums:
+        if k.startswith(("file:", "zarr:")):
+            out.add("/".join(k[5:].split(":")[0].split("/")[:3]))
+    return out
+
+
 def _check_unit(store: Store, stage: str, unit_id: str, array_path: str | None, checksums: dict[str, str],
                 report: VerifyReport) -> None:
-    arrays = {k: v for k, v in checksums.items() if not k.startswith("file:")}
+    arrays = {k: v for k, v in checksums.items() if not k.startswith(("file:", "zarr:"))}
     files = {k[5:]: v for k, v in checksums.items() if k.startswith("file:")}
+    for k, want in checksums.items():
+        if k.startswith("zarr:"):
+            group, name = k[5:].split(":")
+            try:
+                got = array_checksum(store.read_arrays(group, [name])[name])
+            except Exception as exc:
+                report.problems.append(f"{stage} {unit_id}: cannot read array {group}/{name}: {exc}")
+                continue
+            report.arrays_checked += 1
+            if got != want:
+                report.problems.append(f"{stage} {unit_id}: checksum mismatch for array {group}/{name}")
     if arrays:
         if not array_path or not store.exists(array_path):
             report.problems.append(f"{stage} {unit_id}: arrays missing at {array_path}")
@@ -94,7 +114,7 @@ def verify(store: Store) -> VerifyReport:
             sums = json.loads(row["checksums"] or "{}")
             if row["array_path"]:
                 referenced.add(row["array_path"])
-            referenced.update(k[5:].rsplit("/", 1)[0] for k in sums if k.startswith("file:"))
+            referenced.update(output_dirs(sums))
             _check_unit(store, stage, row["unit_id"], row["array_path"], sums, report)
         keys = plan_keys(store, stage)
         if keys is not None:

@@ -1,0 +1,63 @@
+"""The consolidated dataset's layout: what the split stage writes and training reads.
+
+A dataset folder holds::
+
+    card.json, CARD.md          counts, keyed config, versions
+    houses.parquet              house_id, split
+    images.parquet              one row per image (IMAGES_SCHEMA), ``index`` = row in <split>.zarr/images
+    probes.parquet              one row per kept probe (PROBES_SCHEMA), ``index`` = row in <split>.zarr probe arrays
+    train.zarr/, val.zarr/      Zarr v3 arrays (ARRAYS): chunk = one item, shard = a block of items
+
+Items are written in a seeded random order, so every shard mixes houses and a loader that
+visits shards in random order and shuffles within them reads fast and well mixed.
+"""
+
+from __future__ import annotations
+
+import pyarrow as pa
+
+SPLITS = ("train", "val")
+SH_COEFFS = 36
+PATCH_TARGET = 7  # the albedo/shading decoder's output size (paper §4.2)
+
+IMAGES_SCHEMA = pa.schema([
+    pa.field("image_id", pa.string()),
+    pa.field("house_id", pa.string()),
+    pa.field("scene_id", pa.string()),
+    pa.field("split", pa.string()),
+    pa.field("index", pa.int64()),
+    pa.field("width", pa.int32()),
+    pa.field("height", pa.int32()),
+    pa.field("fov_deg", pa.float32()),
+    pa.field("camera_to_world", pa.list_(pa.float32())),  # 4x4 row-major, columns x right, y up, z backward
+])
+
+PROBES_SCHEMA = pa.schema([
+    pa.field("probe_id", pa.string()),
+    pa.field("image_id", pa.string()),
+    pa.field("house_id", pa.string()),
+    pa.field("split", pa.string()),
+    pa.field("index", pa.int64()),
+    pa.field("image_index", pa.int64()),
+    pa.field("quadrant", pa.int8()),
+    pa.field("u", pa.int32()),  # pixel column from the left of the render
+    pa.field("v", pa.int32()),  # pixel row from the top
+    pa.field("u_norm", pa.float32()),  # (u + 0.5) / width
+    pa.field("v_norm", pa.float32()),  # (v + 0.5) / height
+    pa.field("position", pa.list_(pa.float32())),  # world metres
+    pa.field("normal", pa.list_(pa.float32())),
+    pa.field("mean_intensity", pa.float32()),
+    pa.field("light_residual", pa.float32()),
+    pa.field("depth_residual", pa.float32()),
+])
+
+# name -> (dtype, per-item shape given (H, W) of the images; None marks image-sized axes)
+IMAGE_ARRAYS = {"images": "float16"}  # [N, H, W, 3] linear HDR RGB
+PROBE_ARRAYS = {
+    "light_sh": ("float32", (SH_COEFFS, 3)),
+    "depth_sh": ("float32", (SH_COEFFS,)),
+    "albedo": ("float32", (PATCH_TARGET, PATCH_TARGET, 3)),  # linear reflectance of the local patch
+    "shading": ("float32", (PATCH_TARGET, PATCH_TARGET)),  # linear shading = luminance(image) / luminance(albedo)
+}
+IMAGES_PER_SHARD = 16
+PROBES_PER_SHARD = 1024
