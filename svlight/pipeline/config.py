@@ -169,7 +169,7 @@ def config_to_dict(cfg: Any) -> dict[str, Any]:
 
 
 def keyed_slice(cfg: Config, sections: tuple[str, ...]) -> dict[str, Any]:
-    """The part of the config a stage reads, minus fields marked ``key=False``."""
+    """The part of the config a stage reads (sections or "section.field"), minus ``key=False`` fields."""
 
     def strip(obj: Any) -> dict[str, Any]:
         out = {}
@@ -180,4 +180,13 @@ def keyed_slice(cfg: Config, sections: tuple[str, ...]) -> dict[str, Any]:
             out[f.name] = strip(v) if dataclasses.is_dataclass(v) else (list(v) if isinstance(v, tuple) else v)
         return out
 
-    return {s: strip(getattr(cfg, s)) for s in sections}
+    out: dict[str, Any] = {}
+    for s in sections:
+        section, _, name = s.partition(".")  # "section" or "section.field"
+        value = getattr(cfg, section)
+        if name:
+            v = getattr(value, name)
+            out[s] = list(v) if isinstance(v, tuple) else v
+        else:
+            out[s] = strip(value)
+    return out

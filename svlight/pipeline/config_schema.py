@@ -65,6 +65,7 @@ class PanoramasConfig:
     height: int = opt(256, range=(8, 8192))
     width: int = opt(512, range=(16, 16384))
     hdri_dir: str = opt("", key=False, doc="folder of user EXR/HDR panoramas added to the pool")
+    exclude: list = opt([], key=False, doc="file-name globs in hdri_dir left out (e.g. interior panoramas)")
     sun_elevation_deg: tuple[float, float] = opt((5.0, 70.0), range=(-10.0, 90.0))
     turbidity: tuple[float, float] = opt((2.0, 6.0), range=(1.0, 10.0))
     ground_albedo: tuple[float, float] = opt((0.1, 0.4), range=(0.0, 1.0))
@@ -149,6 +150,10 @@ class TrainConfig:
     gamma: tuple[float, float] = opt((1.8, 2.4), range=(0.1, 10.0))
     loader_workers: int = opt(2, range=(0, 256))
     max_steps: int = opt(0, range=(0, 1 << 40), doc="stop after this many steps; 0 = the full schedule")
+    hflip: bool = opt(True, doc="random horizontal flip (probability 1/2) of synthetic and real samples")
+    seed: int = opt(0, range=(0, 2**31 - 1), doc="seeds the weights, the shard order and every augmentation draw")
+    checkpoint_every: int = opt(500, range=(1, 1 << 40), doc="steps between checkpoints (also at every epoch end)")
+    val_max_batches: int = opt(50, range=(0, 1 << 40), doc="validation batches after each epoch; 0 = the whole val split")
 
 
 @dataclass
@@ -157,6 +162,11 @@ class EvaluateConfig:
     ci: float = opt(0.95, range=(0.5, 0.9999))
     center_fraction: float = opt(0.25, range=(0.0, 1.0),
                                  doc="a probe is 'center' when within this fraction of the image diagonal of the centre")
+    seed: int = opt(0, range=(0, 2**31 - 1), doc="bootstrap resampling seed")
+    relight_size: int = opt(64, range=(8, 1024), doc="pixels across the relit sphere / bunny renders")
+    max_probes: int = opt(0, range=(0, 1 << 40), doc="evaluate at most this many val probes (seeded pick); 0 = all")
+    batch_size: int = opt(16, range=(1, 4096), doc="probes per inference batch")
+    grid_rows: int = opt(6, range=(1, 64), doc="probes shown in the relit-sphere grid")
 
 
 @dataclass

@@ -1,21 +1,24 @@
-"""split — one unit for the whole dataset: train/val by house, the dataset index and its card."""
+"""split — one unit for the whole dataset: train/val by house, the consolidated dataset and its card."""
 
 from __future__ import annotations
 
 import io
 import json
-from collections import Counter
+from collections import Counter, defaultdict
 from typing import Any, Iterable
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from svlight.dataset.card import card_markdown, make_card
+from svlight.dataset.layout import IMAGES_PER_SHARD, IMAGES_SCHEMA, PROBES_SCHEMA, SPLITS
 from svlight.dataset.split_rule import assign_split
+from svlight.dataset.targets import patch_targets
+from svlight.dataset.writer import SplitWriter
 from svlight.pipeline.config import keyed_slice
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.split import HOUSE_INDEX_SCHEMA, SPLIT_FIELDS
-
 
 # The card records every keyed setting (not machine-specific paths or cluster options).
 CARD_SECTIONS = ("build", "scenes", "panoramas", "lights", "cameras", "camera_render", "probe_sampling",
@@ -23,15 +26,35 @@ CARD_SECTIONS = ("build", "scenes", "panoramas", "lights", "cameras", "camera_re
 
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
-    houses = ctx.row_dicts("ingest")
+    houses = sorted(ctx.row_dicts("ingest"), key=lambda r: r["house_id"])
     if not houses:
         return
-    houses.sort(key=lambda r: r["house_id"])
-    yield UnitSpec(
-        unit_id="dataset",
-        inputs=tuple(r["unit_key"] for r in houses),
-        params={"houses": [[r["house_id"], r["unit_key"]] for r in houses]},
-    )
+    cams = {r["image_id"]: r for r in ctx.row_dicts("cameras")}
+    renders = {r["image_id"]: r for r in ctx.row_dicts("render_camera")}
+    sampled = {r["probe_id"]: r for r in ctx.row_dicts("probe_sampling")}
+    filtered = {r["probe_id"]: r for r in ctx.row_dicts("filter")}
+    probes, images_used = [], set()
+    for r in sorted(ctx.row_dicts("sh_fit"), key=lambda r: r["probe_id"]):
+        s = sampled.get(r["probe_id"])
+        if s is None or r["image_id"] not in renders or r["image_id"] not in cams:
+            continue
+        f = filtered.get(r["probe_id"], {})
+        probes.append({"probe_id": r["probe_id"], "image_id": r["image_id"], "sh_key": r["unit_key"],
+                       "index": r["index"], "quadrant": s["quadrant"], "u": s["u"], "v": s["v"],
+                       "u_norm": s["u_norm"], "v_norm": s["v_norm"], "position": s["position"],
+                       "normal": s["normal"], "mean_intensity": f.get("mean_intensity"),
+                       "light_residual": r["light_residual"], "depth_residual": r["depth_residual"]})
+        images_used.add(r["image_id"])
+    images = []
+    for image_id in sorted(images_used):
+        rc, cam = renders[image_id], cams[image_id]
+        images.append({"image_id": image_id, "house_id": rc["house_id"], "scene_id": rc["scene_id"],
+                       "render_key": rc["unit_key"], "width": rc["width"], "height": rc["height"],
+                       "origin": cam["origin"], "target": cam["target"], "up": cam["up"], "fov_deg": cam["fov_deg"]})
+    inputs = [h["unit_key"] for h in houses] + [i["render_key"] for i in images] + sorted({p["sh_key"] for p in probes})
+    yield UnitSpec(unit_id="dataset", inputs=tuple(inputs),
+                   params={"houses": [[h["house_id"], h["unit_key"]] for h in houses],
+                           "images": images, "probes": probes})
 
 
 def _parquet_bytes(table: pa.Table) -> bytes:
@@ -40,32 +63,107 @@ def _parquet_bytes(table: pa.Table) -> bytes:
     return buf.getvalue()
 
 
+def camera_to_world(img: dict[str, Any]) -> list[float]:
+    """4x4 row-major camera-to-world; columns x right, y up, z backward (DESIGN.md §6)."""
+    o, t, up = (np.asarray(img[k], np.float64) for k in ("origin", "target", "up"))
+    z = o - t
+    z /= np.linalg.norm(z)
+    x = np.cross(up, z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x, y, z, o
+    return [float(v) for v in m.reshape(-1)]
+
+
+def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_image: dict[str, list[dict]],
+                 image_rows: list[dict], probe_rows: list[dict]) -> dict[str, str]:
+    n_probes = sum(len(probes_by_image[i["image_id"]]) for i in images)
+    h, w = (images[0]["height"], images[0]["width"]) if images else (1, 1)
+    writer = SplitWriter(ctx.store, ctx.output_dir(), split, len(images), (h, w), n_probes)
+    sh_cache: dict[str, dict[str, np.ndarray]] = {}
+    targets: dict[str, list[np.ndarray]] = defaultdict(list)
+    p_index = 0
+    for b in range(0, len(images), IMAGES_PER_SHARD):
+        block = []
+        for i_local, img in enumerate(images[b : b + IMAGES_PER_SHARD]):
+            i = b + i_local
+            arr = ctx.read_arrays("render_camera", img["render_key"], ["rgb", "albedo"])
+            rgb, albedo = arr["rgb"][0].astype(np.float32), arr["albedo"][0].astype(np.float32)
+            if rgb.shape[:2] != (h, w):
+                raise ValueError(f"image {img['image_id']} is {rgb.shape[1]}x{rgb.shape[0]}, the dataset {w}x{h}")
+            block.append(rgb)
+            image_rows.append({"image_id": img["image_id"], "house_id": img["house_id"], "scene_id": img["scene_id"],
+                               "split": split, "index": i, "width": w, "height": h, "fov_deg": img["fov_deg"],
+                               "camera_to_world": camera_to_world(img)})
+            for p in probes_by_image[img["image_id"]]:
+                if p["sh_key"] not in sh_cache:
+                    sh_cache[p["sh_key"]] = ctx.read_arrays("sh_fit", p["sh_key"], ["light_sh", "depth_sh"])
+                sh = sh_cache[p["sh_key"]]
+                alb, shade = patch_targets(rgb, albedo, p["u"], p["v"])
+                targets["light_sh"].append(sh["light_sh"][p["index"]])
+                targets["depth_sh"].append(sh["depth_sh"][p["index"]])
+                targets["albedo"].append(alb)
+                targets["shading"].append(shade)
+                probe_rows.append({
+                    "probe_id": p["probe_id"], "image_id": img["image_id"], "house_id": img["house_id"],
+                    "split": split, "index": p_index, "image_index": i, "quadrant": p["quadrant"], "u": p["u"],
+                    "v": p["v"], "u_norm": p["u_norm"], "v_norm": p["v_norm"], "position": p["position"],
+                    "normal": p["normal"], "mean_intensity": p["mean_intensity"],
+                    "light_residual": p["light_residual"], "depth_residual": p["depth_residual"]})
+                p_index += 1
+        writer.append("images", np.stack(block))
+    for name in ("light_sh", "depth_sh", "albedo", "shading"):
+        if targets[name]:
+            writer.append(name, np.stack(targets[name]))
+    return writer.checksums()
+
+
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     cfg = ctx.config.split
-    houses = [(h, k, assign_split(h, cfg.salt, cfg.val_fraction)) for h, k in ctx.params["houses"]]
-    index = pa.table({"house_id": [h for h, _, _ in houses], "split": [s for _, _, s in houses],
-                      "ingest_key": [k for _, k, _ in houses]}, schema=HOUSE_INDEX_SCHEMA)
-    out_dir = ctx.output_dir()
-    ctx.put_output("houses.parquet", _parquet_bytes(index))
-    counts = Counter(s for _, _, s in houses)
-    card = make_card(ctx.config.build.name,
-                     {"houses": len(houses), "train_houses": counts.get("train", 0),
-                      "val_houses": counts.get("val", 0)},
-                     keyed_slice(ctx.config, CARD_SECTIONS), {"split": STAGE.version})
+    side = {h: assign_split(h, cfg.salt, cfg.val_fraction) for h, _ in ctx.params["houses"]}
+    probes_by_image: dict[str, list[dict]] = defaultdict(list)
+    for p in ctx.params["probes"]:
+        probes_by_image[p["image_id"]].append(p)
+    image_rows: list[dict] = []
+    probe_rows: list[dict] = []
+    for split in SPLITS:
+        images = [i for i in ctx.params["images"] if side[i["house_id"]] == split]
+        order = ctx.rng.permutation(len(images))  # shards mix houses: shuffled reads stay well mixed
+        ctx.checksums.update(_write_split(ctx, split, [images[k] for k in order], probes_by_image,
+                                          image_rows, probe_rows))
+    houses = pa.table({"house_id": [h for h, _ in ctx.params["houses"]],
+                       "split": [side[h] for h, _ in ctx.params["houses"]],
+                       "ingest_key": [k for _, k in ctx.params["houses"]]}, schema=HOUSE_INDEX_SCHEMA)
+    ctx.put_output("houses.parquet", _parquet_bytes(houses))
+    ctx.put_output("images.parquet", _parquet_bytes(pa.Table.from_pylist(image_rows, schema=IMAGES_SCHEMA)))
+    ctx.put_output("probes.parquet", _parquet_bytes(pa.Table.from_pylist(probe_rows, schema=PROBES_SCHEMA)))
+    n_img = Counter(r["split"] for r in image_rows)
+    n_prb = Counter(r["split"] for r in probe_rows)
+    n_house = Counter(side.values())
+    counts = {"houses": len(side)}
+    for s in SPLITS:
+        counts.update({f"{s}_houses": n_house.get(s, 0), f"{s}_images": n_img.get(s, 0),
+                       f"{s}_probes": n_prb.get(s, 0)})
+    card = make_card(ctx.config.build.name, counts, keyed_slice(ctx.config, CARD_SECTIONS),
+                     {"split": STAGE.version})
     ctx.put_output("card.json", json.dumps(card, indent=1, sort_keys=True).encode())
     ctx.put_output("CARD.md", card_markdown(card).encode())
-    return [{"item_id": h, "house_id": h, "split": s, "n_images": 0, "n_probes": 0, "dataset_dir": out_dir}
-            for h, _, s in houses]
+    img_per_house = Counter(r["house_id"] for r in image_rows)
+    prb_per_house = Counter(r["house_id"] for r in probe_rows)
+    return [{"item_id": h, "house_id": h, "split": side[h], "n_images": img_per_house.get(h, 0),
+             "n_probes": prb_per_house.get(h, 0), "dataset_dir": ctx.output_dir()}
+            for h, _ in ctx.params["houses"]]
 
 
 STAGE = Stage(
     name="split",
-    version=1,
-    inputs=("ingest",),
+    version=2,
+    inputs=("ingest", "cameras", "render_camera", "probe_sampling", "filter", "sh_fit"),
     config=("split", "build"),
     unit="dataset",
     schema=SPLIT_FIELDS,
     plan=plan,
     run=run,
-    doc="train/val by house; consolidated dataset + dataset card",
+    doc="train/val by house; consolidated dataset (Zarr + Parquet index) + dataset card",
 )

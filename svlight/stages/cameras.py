@@ -1,0 +1,86 @@
+"""cameras — one unit per scene variant: viewpoints per room, with validity figures and reasons."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from typing import Any, Iterable
+
+from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
+from svlight.pipeline.status import Rejected
+from svlight.schemas.render import CAMERAS_FIELDS
+from svlight.stages.scene_inputs import load_record
+
+
+def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
+    for row in sorted(ctx.row_dicts("lights"), key=lambda r: r["scene_id"]):
+        ingest_key = row["input_keys"][0]  # lights units list their house first
+        yield UnitSpec(unit_id=row["scene_id"], inputs=(row["unit_key"], ingest_key),
+                       params={"scene_id": row["scene_id"], "house_id": row["house_id"], "ingest_key": ingest_key})
+
+
+def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], supplied: bool,
+         figures: dict[str, Any]) -> dict[str, Any]:
+    return {"item_id": image_id, "image_id": image_id, "scene_id": ctx.unit_id, "house_id": ctx.params["house_id"],
+            "room": room, "origin": [float(x) for x in pose["origin"]], "target": [float(x) for x in pose["target"]],
+            "up": [float(x) for x in pose["up"]], "fov_deg": float(pose["fov_deg"]), "supplied": supplied,
+            "figures": json.dumps(figures, sort_keys=True, default=float)}
+
+
+def run(ctx: UnitContext) -> list[dict[str, Any]]:
+    from svlight.render.cameras import sample_viewpoints
+    from svlight.render.scene_builder import build_scene
+    from svlight.render.variant import activate, choose_variant
+
+    cfg, rcfg = ctx.config.cameras, ctx.config.camera_render
+    record = load_record(ctx, ctx.params["ingest_key"])
+    if record.viewpoints:  # a source's own cameras are used as they are
+        return [_row(ctx, f"{ctx.unit_id}-s{i}", -1, {"origin": v.origin, "target": v.target, "up": v.up,
+                                                      "fov_deg": v.fov_deg}, True, {})
+                for i, v in enumerate(record.viewpoints)]
+    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    scene = build_scene(record)
+    labels = [s.label for s in record.shapes]
+    rooms = [(r.index, (r.bbox_min, r.bbox_max)) for r in record.rooms] or [(-1, record.bbox())]
+    rows: list[dict[str, Any]] = []
+    reasons: Counter[str] = Counter()
+    for room, bbox in rooms:
+        kept = 0
+        for attempt in range(cfg.max_tries):
+            (pose, validity), = sample_viewpoints(
+                scene, bbox, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
+                pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=cfg.min_wall_distance,
+                max_single_surface_fraction=cfg.max_single_surface_fraction, labels=labels)
+            figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
+            if pose is None:
+                reasons[_reason_kind(validity["reason"])] += 1
+                row = _row(ctx, f"{ctx.unit_id}-r{room}-x{attempt}", room, validity["candidate"], False, figures)
+                row.update(status="rejected", reason=validity["reason"])
+                rows.append(row)
+                continue
+            rows.append(_row(ctx, f"{ctx.unit_id}-r{room}-c{kept}", room, pose, False, figures))
+            kept += 1
+            if kept == cfg.per_room:
+                break
+    if not any(r.get("status", "ok") == "ok" for r in rows):
+        summary = ", ".join(f"{n}x {k}" for k, n in reasons.most_common())
+        raise Rejected(f"no valid view in {len(rows)} candidate(s) over {len(rooms)} room(s): {summary}")
+    return rows
+
+
+def _reason_kind(reason: str) -> str:
+    return reason.split("(")[0].strip()
+
+
+STAGE = Stage(
+    name="cameras",
+    version=1,
+    inputs=("lights",),
+    config=("cameras", "camera_render.width", "camera_render.height"),
+    unit="scene variant",
+    schema=CAMERAS_FIELDS,
+    plan=plan,
+    run=run,
+    renders=True,
+    doc="camera poses with validity figures; rejected candidates keep their reason",
+)

@@ -1,0 +1,79 @@
+"""render_camera — one unit per camera: HDR RGB plus albedo, depth and shading-normal AOVs."""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Iterable
+
+import numpy as np
+
+from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
+from svlight.schemas.render import RENDER_CAMERA_FIELDS
+from svlight.stages.scene_inputs import load_scene_inputs, pose_of
+
+FLOAT16_MAX = float(np.finfo(np.float16).max)
+
+
+def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
+    lights = {r["scene_id"]: r for r in ctx.row_dicts("lights")}
+    for cam in sorted(ctx.row_dicts("cameras"), key=lambda r: r["image_id"]):
+        light = lights.get(cam["scene_id"])
+        if light is None:
+            continue
+        ingest_key = light["input_keys"][0]
+        yield UnitSpec(
+            unit_id=cam["image_id"],
+            inputs=(cam["unit_key"], light["unit_key"], ingest_key),
+            params={"pose": pose_of(cam), "scene_id": cam["scene_id"], "house_id": cam["house_id"],
+                    "keys": {"ingest": ingest_key, "lights": light["unit_key"]}},
+        )
+
+
+def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
+    """float16 for storage (DESIGN.md §4), clamping what exceeds its range; returns the clamp count."""
+    over = int(np.count_nonzero(x > FLOAT16_MAX))
+    return np.minimum(x, FLOAT16_MAX).astype(np.float16), over
+
+
+def luminance(rgb: np.ndarray) -> np.ndarray:
+    return rgb[..., 0] * 0.2126 + rgb[..., 1] * 0.7152 + rgb[..., 2] * 0.0722
+
+
+def run(ctx: UnitContext) -> list[dict[str, Any]]:
+    from svlight.render.camera_render import render_camera
+    from svlight.render.variant import activate, choose_variant
+
+    cfg = ctx.config.camera_render
+    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    inputs = load_scene_inputs(ctx, ctx.params["keys"])
+    t0 = time.perf_counter()
+    out = render_camera(inputs.record, ctx.params["pose"], width=cfg.width, height=cfg.height, spp=cfg.spp,
+                        seed=ctx.seed("camera"), integrator=cfg.integrator, max_depth=cfg.max_depth,
+                        emission_scale=inputs.emission_scale, removed=inputs.removed,
+                        environment=inputs.environment)
+    seconds = time.perf_counter() - t0
+    rgb, clamped = to_half(out["rgb"])
+    ctx.write_arrays({"rgb": rgb[None], "albedo": out["albedo"].astype(np.float16)[None],
+                      "depth": out["depth"].astype(np.float32)[None],
+                      "normal": out["normal"].astype(np.float16)[None]},
+                     {"pose": ctx.params["pose"]})
+    return [{
+        "image_id": ctx.unit_id, "scene_id": ctx.params["scene_id"], "house_id": ctx.params["house_id"],
+        "width": cfg.width, "height": cfg.height, "spp": cfg.spp, "integrator": cfg.integrator,
+        "median_luminance": float(np.median(luminance(out["rgb"]))), "clamped_pixels": clamped,
+        "render_s": seconds,
+    }]
+
+
+STAGE = Stage(
+    name="render_camera",
+    version=1,
+    inputs=("cameras", "lights"),
+    config=("camera_render",),
+    unit="camera",
+    schema=RENDER_CAMERA_FIELDS,
+    plan=plan,
+    run=run,
+    renders=True,
+    doc="HDR RGB (float16), albedo, depth and shading normal per camera",
+)

@@ -1,0 +1,89 @@
+"""render_probes — one unit per image: its probes' light cubemaps (RGB) and depth cubemaps."""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from typing import Any, Iterable
+
+import numpy as np
+
+from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
+from svlight.schemas.render import RENDER_PROBES_FIELDS
+from svlight.stages.scene_inputs import load_scene_inputs
+
+
+def mean_intensity(light: np.ndarray) -> float:
+    """Solid-angle-weighted mean over the sphere of the texels' mean of R, G and B."""
+    from svlight.geometry.cubemap import texel_solid_angles
+
+    w = texel_solid_angles(light.shape[1])
+    return float((light.mean(axis=-1) * w).sum() / w.sum())
+
+
+def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
+    images = {r["image_id"]: r for r in ctx.row_dicts("render_camera")}
+    by_image: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in ctx.row_dicts("probe_sampling"):
+        by_image[r["image_id"]].append(r)
+    for image_id in sorted(by_image):
+        img = images.get(image_id)
+        if img is None:
+            continue
+        probes = sorted(by_image[image_id], key=lambda r: r["quadrant"])
+        cam_key, light_key, ingest_key = img["input_keys"]
+        yield UnitSpec(
+            unit_id=image_id,
+            inputs=(probes[0]["unit_key"], light_key, ingest_key),
+            params={"probes": [[p["probe_id"], list(p["position"])] for p in probes],
+                    "pose_key": img["unit_key"], "keys": {"ingest": ingest_key, "lights": light_key}},
+        )
+
+
+def run(ctx: UnitContext) -> list[dict[str, Any]]:
+    from svlight.render.probe_render import render_probes
+    from svlight.render.sensors import pose_frame
+    from svlight.render.variant import activate, choose_variant
+
+    cfg = ctx.config.probes
+    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    inputs = load_scene_inputs(ctx, ctx.params["keys"])
+    pose = ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"]
+    frame = pose_frame(pose)  # probe axes = camera axes (translation only)
+    probes = [(np.asarray(pos, np.float64), frame) for _, pos in ctx.params["probes"]]
+    seeds = [ctx.seed("probe", pid) for pid, _ in ctx.params["probes"]]
+    t0 = time.perf_counter()
+    out = render_probes(inputs.record, probes, n=cfg.face_size, spp=cfg.spp, seed=seeds,
+                        integrator=cfg.integrator, max_depth=cfg.max_depth, far=cfg.far_m,
+                        emission_scale=inputs.emission_scale, removed=inputs.removed,
+                        environment=inputs.environment)
+    seconds = (time.perf_counter() - t0) / max(1, len(probes))
+    light = np.stack([o[0] for o in out]).astype(np.float32)
+    depth = np.stack([o[1] for o in out]).astype(np.float32)
+    for name, arr in (("light", light), ("depth", depth)):
+        if not np.all(np.isfinite(arr)):
+            raise FloatingPointError(f"NaN/Inf in probe {name} cubemap of image {ctx.unit_id}")
+    ctx.write_arrays({"light": light, "depth": depth})
+    rows = []
+    for i, (pid, _) in enumerate(ctx.params["probes"]):
+        rows.append({
+            "item_id": pid, "probe_id": pid, "image_id": ctx.unit_id, "index": i, "face_size": cfg.face_size,
+            "spp": cfg.spp, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
+            "depth_min": float(depth[i].min()), "far_fraction": float(np.mean(depth[i] >= cfg.far_m)),
+            "render_s": seconds,
+        })
+    return rows
+
+
+STAGE = Stage(
+    name="render_probes",
+    version=1,
+    inputs=("probe_sampling", "render_camera", "lights"),
+    config=("probes",),
+    unit="image (its probes)",
+    schema=RENDER_PROBES_FIELDS,
+    plan=plan,
+    run=run,
+    renders=True,
+    doc="light cubemaps 6xNxNx3 and depth cubemaps 6xNxN (float32) per probe",
+)
