@@ -9,6 +9,7 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from svlight.pipeline.config import ConfigError, load_config, preset_config
@@ -31,7 +32,7 @@ RetryOpt = typer.Option(False, "--retry-failed", help="re-run units recorded as 
 
 
 def _fail(message: str, code: int = 2) -> None:
-    err.print(f"[red]error:[/red] {message}", highlight=False, soft_wrap=True)
+    err.print(f"[red]error:[/red] {escape(message)}", highlight=False, soft_wrap=True)
     raise typer.Exit(code)
 
 
@@ -46,7 +47,7 @@ def _print_summary(report: BuildReport) -> None:
     err.print(table)
     for s in report.stages:
         for line in s.failures:
-            err.print(f"[red]FAILED[/red] {line}", highlight=False, soft_wrap=True)
+            err.print(f"[red]FAILED[/red] {escape(line)}", highlight=False, soft_wrap=True)
     if report.failed:
         err.print(f"[red]{report.failed} unit(s) failed[/red]; fix the input and re-run with --retry-failed")
 
@@ -127,10 +128,10 @@ def status(root: str = typer.Argument(..., help="build root"),
     out.print(table)
     for s in stages:
         for reason, n in rejections(store, s.stage).most_common(5):
-            out.print(f"  {s.stage} rejected x{n}: {reason}", highlight=False)
+            out.print(f"  {s.stage} rejected x{n}: {escape(str(reason))}", highlight=False)
         if show_failures or s.units.get("failed"):
             for f in failures(store, s.stage)[:20]:
-                out.print(f"  [red]{s.stage} {f['unit_id']}[/red]: {f['error_class']}: {f['error_message']}",
+                out.print(f"  [red]{s.stage} {escape(f['unit_id'])}[/red]: {f['error_class']}: {escape(str(f['error_message']))}",
                           highlight=False, soft_wrap=True)
 
 
@@ -141,7 +142,7 @@ def verify(root: str = typer.Argument(..., help="build root")) -> None:
 
     report = run_verify(Store(root))
     for p in report.problems[:50]:
-        err.print(f"[red]problem[/red] {p}", highlight=False, soft_wrap=True)
+        err.print(f"[red]problem[/red] {escape(p)}", highlight=False, soft_wrap=True)
     if len(report.problems) > 50:
         err.print(f"... and {len(report.problems) - 50} more problems")
     out.print(f"rows {report.rows}, arrays checked {report.arrays_checked}, files checked {report.files_checked}",
@@ -160,7 +161,7 @@ def gc(root: str = typer.Argument(..., help="build root"),
 
     report = run_gc(Store(root), stale=stale, dry_run=dry_run)
     for r in report.removed:
-        out.print(("would remove " if dry_run else "removed ") + r, highlight=False)
+        out.print(("would remove " if dry_run else "removed ") + r, highlight=False, markup=False)
     out.print(f"{len(report.removed)} item(s) {'to remove' if dry_run else 'removed'}")
 
 
@@ -174,6 +175,106 @@ def compact(root: str = typer.Argument(..., help="build root")) -> None:
     for stage in stage_names_on_disk(store):
         n = run_compact(store, stage)
         out.print(f"{stage}: merged {n} part file(s)")
+
+
+@app.command()
+def report(root: str = typer.Argument(..., help="build root"),
+           out_dir: Path = typer.Option(..., "--out", help="folder for index.html and its PNGs"),
+           images: int = typer.Option(8, "--images", min=0, help="camera images to show (a seeded sample)")) -> None:
+    """Write the visual QA report of a build: contact sheets, histograms and tables in one HTML page."""
+    from svlight.report import ReportError, write_report
+
+    try:
+        path = write_report(root, str(out_dir), max_images=images)
+    except ReportError as exc:
+        _fail(str(exc))
+    typer.echo(path)
+
+
+@app.command()
+def preview(root: str = typer.Argument(..., help="build root"),
+            probe: str = typer.Option(..., "--probe", help="probe id (e.g. HOUSE-v0-r0-c0-q1)"),
+            out_png: Optional[Path] = typer.Option(None, "--out", help="PNG to write (default: <probe>.png)")) -> None:
+    """One PNG of one probe: its cubemap cross, SH reconstruction, depth, and the image with it marked."""
+    from svlight.report import ReportError, write_probe_preview
+
+    try:
+        path = write_probe_preview(root, probe, str(out_png or f"{probe}.png"))
+    except ReportError as exc:
+        _fail(str(exc))
+    typer.echo(path)
+
+
+def _train_config(config: Optional[Path]) -> Config:
+    try:
+        return load_config(config) if config else preset_config("paper")
+    except ConfigError as exc:
+        _fail(str(exc))
+        raise  # unreachable: _fail exits
+
+
+@app.command()
+def train(dataset: str = typer.Argument(..., help="a build root or a dataset folder"),
+          run_dir: str = typer.Option(..., "--out", help="run folder: checkpoints, metrics log"),
+          config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [train] section is used"),
+          pretrained: Optional[str] = typer.Option(None, "--pretrained", help="torchvision densenet121 state dict"),
+          real: Optional[str] = typer.Option(None, "--real", help="folder of real unlabeled images (DA loss)"),
+          max_steps: Optional[int] = typer.Option(None, "--max-steps", help="stop after this many steps"),
+          device: str = typer.Option("auto", "--device", help="auto | cpu | cuda"),
+          fresh: bool = typer.Option(False, "--fresh", help="ignore an existing checkpoint in the run folder")) -> None:
+    """Train the paper's network on a dataset (resumes from the run folder's checkpoint)."""
+    from svlight.train.loop import train as run_train
+
+    cfg = _train_config(config).train
+    if max_steps is not None:
+        cfg.max_steps = max_steps
+    try:
+        metrics = run_train(dataset, run_dir, cfg, pretrained=pretrained, real_dir=real, resume=not fresh,
+                            device=device, log=err.print)
+    except FileNotFoundError as exc:
+        _fail(str(exc))
+    out.print_json(json.dumps(metrics, default=float))
+
+
+@app.command()
+def evaluate(run_dir: str = typer.Argument(..., help="a training run folder"),
+             dataset: str = typer.Argument(..., help="a build root or a dataset folder"),
+             out_dir: Optional[str] = typer.Option(None, "--out", help="results folder (default RUN/eval)"),
+             config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [evaluate] section is used"),
+             real: Optional[str] = typer.Option(None, "--real", help="folder of real photographs with probes"),
+             device: str = typer.Option("auto", "--device", help="auto | cpu | cuda")) -> None:
+    """The paper's metrics for the model and the baselines; Markdown/JSON tables and plots."""
+    from svlight.evaluate.run import evaluate as run_evaluate
+
+    cfg = _train_config(config).evaluate
+    target = out_dir or str(Path(run_dir) / "eval")
+    try:
+        results = run_evaluate(run_dir, dataset, target, cfg, real_dir=real, device=device, log=err.print)
+    except FileNotFoundError as exc:
+        _fail(str(exc))
+    out.print(f"results written to {target}", highlight=False)
+    if isinstance(results, dict) and "markdown" in results:
+        out.print(results["markdown"], highlight=False)
+
+
+@app.command()
+def predict(checkpoint: str = typer.Argument(..., help="a checkpoint file or run folder"),
+            image: str = typer.Argument(..., help="EXR/HDR or PNG/JPG image"),
+            at: str = typer.Option(..., "--at", help="pixel U,V (from the top-left)"),
+            out_png: str = typer.Option("prediction.png", "--out", help="PNG: image with the point + relit sphere"),
+            device: str = typer.Option("auto", "--device")) -> None:
+    """Predict the lighting at one pixel: print its SH and write a relit-sphere PNG."""
+    from svlight.train.predict import predict as run_predict
+
+    try:
+        u, v = (int(x) for x in at.split(","))
+    except ValueError:
+        _fail(f"--at must be U,V in pixels, got {at!r}")
+    try:
+        sh = run_predict(checkpoint, image, u, v, out_png, device=device)
+    except (FileNotFoundError, ValueError) as exc:
+        _fail(str(exc))
+    out.print_json(json.dumps({"light_sh": [[float(c) for c in row] for row in sh], "png": out_png}))
 
 
 def main() -> None:  # pragma: no cover - console entry

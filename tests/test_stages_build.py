@@ -1,0 +1,161 @@
+"""The real stages end to end on the smoke house: contracts, recorded reasons, determinism."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from svlight.cli import smoke_config
+from svlight.data_manifests.query import current_table, rejections
+from svlight.dataset.reader import open_dataset
+from svlight.pipeline.config import config_from_dict, config_to_dict
+from svlight.pipeline.runner import BuildOptions, run_build
+from svlight.pipeline.store import Store
+from svlight.pipeline.verify import verify
+
+STAGES = ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes",
+          "filter", "sh_fit", "split")
+
+
+def _cfg(root: Path, **overrides):
+    d = config_to_dict(smoke_config(str(root)))
+    for dotted, value in overrides.items():
+        section, key = dotted.split(".")
+        d[section][key] = value
+    return config_from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def smoke_root(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("smoke")
+    report = run_build(_cfg(root), str(root), BuildOptions(cluster="sync"))
+    assert report.exit_code == 0, [s.failures for s in report.stages]
+    return root
+
+
+def test_every_stage_runs_and_verifies(smoke_root: Path) -> None:
+    store = Store(str(smoke_root))
+    for stage in STAGES:
+        t = current_table(store, stage)
+        assert t is not None and t.num_rows > 0, stage
+    rep = verify(store)
+    assert rep.clean, rep.problems
+
+
+def test_images_and_probes_are_physical(smoke_root: Path) -> None:
+    store = Store(str(smoke_root))
+    img = current_table(store, "render_camera").to_pylist()[0]
+    arr = store.read_arrays(img["array_path"])
+    assert arr["rgb"].dtype == np.float16 and arr["rgb"].shape == (1, 48, 64, 3)
+    assert np.isfinite(arr["rgb"].astype(np.float32)).all() and float(arr["rgb"].max()) > 0
+    probes = current_table(store, "render_probes").to_pylist()
+    light = store.read_arrays(probes[0]["array_path"])["light"]
+    depth = store.read_arrays(probes[0]["array_path"])["depth"]
+    assert light.shape[1:] == (6, 8, 8, 3) and depth.shape[1:] == (6, 8, 8)
+    assert (depth > 0).all()
+    # Probes sit inside a house a few metres across: every depth is bounded by the house.
+    ingest = current_table(store, "ingest").to_pylist()[0]
+    extent = np.linalg.norm(np.subtract(ingest["bbox_max"], ingest["bbox_min"]))
+    assert (depth[depth < 20.0] <= extent + 1e-3).all()
+
+
+def test_probe_positions_follow_the_camera_facing_normal(smoke_root: Path) -> None:
+    store = Store(str(smoke_root))
+    for row in current_table(store, "probe_sampling").to_pylist():
+        offset = np.subtract(row["position"], row["hit_point"])
+        assert np.linalg.norm(offset) == pytest.approx(0.10, abs=1e-5)
+        assert np.allclose(offset / np.linalg.norm(offset), row["normal"], atol=1e-5)
+
+
+def test_dataset_is_consolidated(smoke_root: Path) -> None:
+    ds = open_dataset(str(smoke_root))
+    counts = ds.card["counts"]
+    probes = ds.probes()
+    assert counts["train_probes"] + counts["val_probes"] == probes.num_rows > 0
+    row = probes.to_pylist()[0]
+    arrays = ds.probe_arrays(row["split"], [row["index"]])
+    assert arrays["light_sh"].shape == (1, 36, 3) and arrays["depth_sh"].shape == (1, 36)
+    assert arrays["albedo"].shape == (1, 7, 7, 3) and arrays["shading"].shape == (1, 7, 7)
+    # Depth SH of a positive distance field has a positive DC term: 4π-mean · Y00.
+    assert arrays["depth_sh"][0, 0] > 0
+    img = ds.images(row["split"], [row["image_index"]])
+    assert img.shape == (1, 48, 64, 3)
+
+
+def test_bad_panorama_file_fails_only_itself(tmp_path: Path) -> None:
+    hdri = tmp_path / "hdri"
+    hdri.mkdir()
+    (hdri / "not_hdr.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 64)
+    root = tmp_path / "root"
+    cfg = _cfg(root, **{"panoramas.hdri_dir": str(hdri)})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync"))
+    pano = next(s for s in report.stages if s.name == "panoramas")
+    assert pano.counts["failed"] == 1 and pano.counts["ok"] == 2
+    assert any("not_hdr.png" in line for line in pano.failures)
+    assert report.exit_code == 1
+    assert next(s for s in report.stages if s.name == "split").counts["ok"] == 1  # the build went on
+
+
+def test_house_with_no_valid_camera_is_rejected_with_reason(tmp_path: Path) -> None:
+    root = tmp_path / "root"
+    cfg = _cfg(root, **{"cameras.max_single_surface_fraction": 0.0, "cameras.max_tries": 3})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="cameras"))
+    cams = next(s for s in report.stages if s.name == "cameras")
+    assert cams.counts["rejected"] == 1
+    reasons = rejections(Store(str(root)), "cameras")
+    assert any("no valid view" in r and "one surface fills" in r for r in reasons), reasons
+
+
+def test_dark_probes_are_rejected_not_failed(tmp_path: Path) -> None:
+    root = tmp_path / "root"
+    cfg = _cfg(root, **{"filter.min_mean_intensity": 1e6})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="filter"))
+    filt = next(s for s in report.stages if s.name == "filter")
+    assert filt.counts["rejected"] == filt.planned > 0 and not filt.counts.get("failed")
+    reasons = rejections(Store(str(root)), "filter")
+    assert all(r.startswith("dark / behind a surface") for r in reasons)
+
+
+def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
+    root = tmp_path / "root"
+    # An offset of 2 m crosses a wall or furniture from nearly every hit in a 2-room house.
+    cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 2})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
+    assert report.exit_code == 0
+    reasons = rejections(Store(str(root)), "probe_sampling")
+    assert reasons and all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+
+
+def test_two_processes_give_bit_identical_builds(tmp_path: Path) -> None:
+    digests = []
+    for name in ("a", "b"):
+        root = tmp_path / name
+        proc = subprocess.run([sys.executable, "-m", "svlight", "smoke", "--out", str(root), "--workers", "0"],
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        v = subprocess.run([sys.executable, "-m", "svlight", "verify", str(root)], capture_output=True, text=True)
+        assert v.returncode == 0, v.stdout + v.stderr
+        digests.append(next(line for line in v.stdout.splitlines() if line.startswith("digest")))
+    assert digests[0] == digests[1]
+
+
+def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: Path) -> None:
+    import shutil
+
+    root = tmp_path / "copy"
+    shutil.copytree(smoke_root, root)
+    cfg = _cfg(root, **{"probes.spp": 8})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync"))
+    ran = {s.name: s.submitted for s in report.stages}
+    for upstream in ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling"):
+        assert ran[upstream] == 0, (upstream, ran)
+    for downstream in ("render_probes", "filter", "sh_fit", "split"):
+        assert ran[downstream] > 0, (downstream, ran)
+    status = json.loads(subprocess.run([sys.executable, "-m", "svlight", "status", str(root), "--json"],
+                                       capture_output=True, text=True, check=True).stdout)
+    assert status["render_probes"]["stale"] > 0  # the old probes stay for gc --stale
