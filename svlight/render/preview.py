@@ -16,5 +16,5 @@ def png_bytes(rgb: np.ndarray, exposure: float | None = None, gamma: float = 2.2
     rgb = np.asarray(rgb, np.float32)
     ldr = tonemap(rgb, median_exposure(rgb) if exposure is None else exposure, gamma)
     buf = io.BytesIO()
-    matplotlib.image.imsave(buf, np.clip(ldr, 0.0, 1.0), format="png")
+    matplotlib.image.imsave(buf, ldr, format="png")  # tonemap gives uint8
     return buf.getvalue()

@@ -22,12 +22,16 @@ def _file_digest(path: str) -> str:
     return h.hexdigest()
 
 
+# Image files of the folder are taken (an 8-bit PNG among them fails visibly); others (README) are not.
+IMAGE_SUFFIXES = (".exr", ".hdr", ".pic", ".rgbe", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
+
+
 def user_files(hdri_dir: str, exclude: list[str]) -> list[str]:
-    """Files of the configured folder (all of them, so a file that is not HDR fails visibly)."""
+    """Image files of the configured folder, minus the ``exclude`` globs."""
     if not hdri_dir or not os.path.isdir(hdri_dir):
         return []
     names = sorted(n for n in os.listdir(hdri_dir) if not n.startswith(".")
-                   and os.path.isfile(os.path.join(hdri_dir, n)))
+                   and n.lower().endswith(IMAGE_SUFFIXES) and os.path.isfile(os.path.join(hdri_dir, n)))
     return [os.path.join(hdri_dir, n) for n in names if not any(fnmatch.fnmatch(n, pat) for pat in exclude)]
 
 
