@@ -89,6 +89,8 @@ class CamerasConfig:
     fov_deg: tuple[float, float] = opt((50.0, 70.0), range=(10.0, 150.0), doc="horizontal field of view")
     min_wall_distance: float = opt(0.5, range=(0.0, 10.0), doc="m; closer views are rejected")
     max_single_surface_fraction: float = opt(0.7, range=(0.0, 1.0))
+    min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
+                                  doc="views whose rays mostly leave the house (windows, doors) are rejected")
     max_tries: int = opt(20, range=(1, 10_000))
 
 

@@ -33,7 +33,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.sh.basis import degree_of
+    from svlight.sh.basis import degrees
     from svlight.sh.projection import fit_residual, project_cubemap
 
     lmax = ctx.config.sh.lmax
@@ -51,7 +51,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     depth_sh = project_cubemap(depth_a, lmax).astype(np.float32)  # [B, K]
     light_res = np.atleast_1d(fit_residual(light_a, light_sh))
     depth_res = np.atleast_1d(fit_residual(depth_a, depth_sh))
-    deg = np.asarray(degree_of(lmax))
+    deg = np.asarray(degrees(lmax))
     ctx.write_arrays({"light_sh": light_sh, "depth_sh": depth_sh})
     rows = []
     for i, (pid, image_id, _, _) in enumerate(probes):
