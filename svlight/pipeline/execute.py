@@ -24,7 +24,7 @@ from svlight.pipeline.registry import load_stages
 from svlight.pipeline.stage import Stage, UnitContext, UnitSpec
 from svlight.pipeline.status import Rejected, Status
 from svlight.pipeline.store import Store
-from svlight.schemas.manifest import COMMON_NAMES, NO_DIGEST, manifest_schema
+from svlight.schemas.manifest import NO_DIGEST, manifest_schema
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,6 @@ within a stage, units run in parallel on the executor.
 from __future__ import annotations
 
 import json
-import os
-import socket
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -30,15 +28,13 @@ from svlight.pipeline.progress import StageProgress
 from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
 from svlight.pipeline.stage import PlanContext, Stage, UnitSpec
 from svlight.pipeline.status import Status
-from svlight.pipeline.store import CONFIG_SNAPSHOT, LOCK_FILE, TMP_MARK, Store
+from svlight.pipeline.errors import BuildError
+from svlight.pipeline.lock import BuildLock
+from svlight.pipeline.store import CONFIG_SNAPSHOT, TMP_MARK, Store
 
 
 
 MAX_FAILURE_LINES = 20
-
-
-class BuildError(RuntimeError):
-    pass
 
 
 @dataclass
@@ -92,41 +88,6 @@ def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, Unit
         seen.add(spec.unit_id)
         out[unit_key(stage.name, stage.version, cslice, spec.inputs, seed, spec.unit_id)] = spec
     return out
-
-
-class _BuildLock:
-    """One build per root at a time: a lock file naming the holder; stale locks are taken over."""
-
-    def __init__(self, store: Store):
-        self.store = store
-
-    def __enter__(self) -> "_BuildLock":
-        me = {"host": socket.gethostname(), "pid": os.getpid()}
-        if self.store.exists(LOCK_FILE):
-            try:
-                holder = json.loads(self.store.read_bytes(LOCK_FILE))
-            except (ValueError, OSError):
-                holder = {}
-            if holder.get("host") == me["host"] and _pid_alive(int(holder.get("pid", -1))) \
-                    and holder.get("pid") != me["pid"]:
-                raise BuildError(f"{self.store.url}: another build (pid {holder['pid']}) is running on this root")
-        self.store.put_atomic(LOCK_FILE, json.dumps(me).encode())
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.store.rm(LOCK_FILE)
-
-
-def _pid_alive(pid: int) -> bool:
-    if pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def remove_temp_files(store: Store) -> int:
@@ -186,7 +147,7 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
             row_cache[name] = current_rows(store, name, set(planned[name]))
         return row_cache[name]
 
-    with _BuildLock(store), _LazyExecutor(config, choice, console) as lazy:
+    with BuildLock(store), _LazyExecutor(config, choice, console) as lazy:
         remove_temp_files(store)
         write_snapshot(store, config, opts.registry)
         for name in graph.order:
