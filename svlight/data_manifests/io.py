@@ -54,23 +54,29 @@ def _read_files(store: Store, stage: str, names: list[str], columns: list[str] |
 
 
 def _latest_per_unit(table: pa.Table) -> pa.Table:
-    """Keep, for each unit, the rows of its latest commit (a retried unit supersedes its old rows)."""
+    """Keep, for each unit, the rows of its latest commit (a retried unit supersedes its old rows).
+
+    A row present twice (an interrupted ``compact`` leaves the compacted file and its parts)
+    is kept once.
+    """
     if table.num_rows == 0:
         return table
-    slim = pa.table({"unit_key": table["unit_key"], "committed_at": table["committed_at"],
-                     "_row": pa.array(range(table.num_rows), pa.int64())})
+    slim = pa.table({"unit_key": table["unit_key"], "item_id": table["item_id"],
+                     "committed_at": table["committed_at"], "_row": pa.array(range(table.num_rows), pa.int64())})
     latest = slim.group_by("unit_key").aggregate([("committed_at", "max")])
-    if slim.group_by(["unit_key", "committed_at"]).aggregate([]).num_rows == latest.num_rows:
-        return table  # one commit per unit: nothing superseded
+    one_commit = slim.group_by(["unit_key", "committed_at"]).aggregate([]).num_rows == latest.num_rows
+    if one_commit and slim.group_by(["unit_key", "item_id"]).aggregate([]).num_rows == table.num_rows:
+        return table  # one commit per unit, each row once: nothing superseded or repeated
     joined = slim.join(latest, keys="unit_key")
-    keep = joined.filter(pc.equal(joined["committed_at"], joined["committed_at_max"]))["_row"]
-    return table.take(np.sort(keep.to_numpy()))
+    current = joined.filter(pc.equal(joined["committed_at"], joined["committed_at_max"]))
+    first = current.group_by(["unit_key", "item_id"]).aggregate([("_row", "min")])["_row_min"]
+    return table.take(np.sort(first.to_numpy()))
 
 
 def read_stage(store: Store, stage: str, columns: list[str] | None = None) -> pa.Table | None:
     """All committed rows of a stage (parts and compacted files), the latest commit per unit."""
     parts, compacted = _manifest_files(store, stage)
-    cols = None if columns is None else sorted(set(columns) | {"unit_key", "committed_at"})
+    cols = None if columns is None else sorted(set(columns) | {"unit_key", "item_id", "committed_at"})
     table = _read_files(store, stage, compacted + parts, cols)
     if table is None:
         return None

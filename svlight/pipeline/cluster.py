@@ -92,5 +92,7 @@ def open_executor(cfg: ClusterConfig, choice: ClusterChoice) -> Iterator[tuple[E
         else:
             cluster = jobqueue_cluster(cfg, choice.kind)
             cluster.scale(jobs=cfg.jobs)
+            per_job = max(1, cfg.workers or cfg.cores)  # worker processes per job, as in jobqueue_cluster
             with cluster, Client(cluster) as client:
-                yield DaskExecutor(client, cfg.jobs * max(1, cfg.workers or cfg.cores), cfg.max_in_flight), 0
+                # Each worker process owns cores / processes of its job, not the whole node.
+                yield DaskExecutor(client, cfg.jobs * per_job, cfg.max_in_flight), max(1, cfg.cores // per_job)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import pyarrow as pa
 import pyarrow.compute as pc
+import pyarrow.parquet as pq
 
 from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
                                        table_to_bytes)
@@ -28,9 +29,8 @@ def _drop_stale_rows(store: Store, stage: str, keep: set[str], report: GcReport,
             if not dry_run:
                 store.rm(rel)
         elif name.startswith(COMPACTED_PREFIX):
-            table = read_stage(store, stage)  # compacted rows outside the plan: rewrite without them
-            if table is None:
-                continue
+            # Rewrite this file alone without its stale rows (not the whole stage: parts stay parts).
+            table = pq.read_table(store.path(rel), filesystem=store.fs)
             stale = pc.invert(pc.is_in(table["unit_key"], value_set=pa.array(sorted(keep), pa.string())))
             n = pc.sum(stale).as_py() or 0
             if n and not dry_run:

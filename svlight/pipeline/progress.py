@@ -55,7 +55,7 @@ class StageProgress:
                 r = self.rate()
                 eta = (self.total - self.done) / r if r > 0 else float("nan")
                 self.console.print(f"{self.stage}: {self.done}/{self.total} {r:.2f} units/s "
-                                   f"ETA {eta:.0f}s [{self._counts_text()}]")
+                                   f"ETA {eta:.0f}s [{self._counts_text()}]", markup=False)
 
     def close(self) -> None:
         if self.progress is not None:

@@ -1,0 +1,72 @@
+"""Kill-and-resume: a CLI build SIGKILLed (whole process group) at random points, then resumed,
+ends clean with the same digest as an uninterrupted build, and leaves no process behind."""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from pipeline_helpers import procedural_toml, require_scene_sources, run_cli, session_processes
+from svlight.pipeline.store import Store
+from svlight.pipeline.verify import verify
+
+N_HOUSES = 8
+KILLS = 3
+
+
+def _build_args(cfg: Path, root: Path) -> list[str]:
+    return [sys.executable, "-m", "svlight", "build", str(cfg), "--out", str(root), "--workers", "1",
+            "--until", "ingest"]
+
+
+def _digest(root: Path) -> str:
+    res = run_cli("verify", str(root))
+    assert res.returncode == 0, res.stdout + res.stderr
+    return re.search(r"^digest ([0-9a-f]{64})$", res.stdout, re.M).group(1)
+
+
+def _wait_gone(sid: int, timeout_s: float = 15.0) -> list:
+    deadline = time.monotonic() + timeout_s
+    while (left := session_processes(sid)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return left
+
+
+def test_kill_and_resume(tmp_path: Path) -> None:
+    require_scene_sources()
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(procedural_toml(N_HOUSES))
+
+    t0 = time.monotonic()
+    ref = subprocess.run(_build_args(cfg, tmp_path / "ref"), capture_output=True, text=True, timeout=300)
+    uninterrupted_s = time.monotonic() - t0
+    assert ref.returncode == 0, ref.stderr
+
+    root = tmp_path / "root"
+    rng = random.Random(20190615)
+    killed = 0
+    for when in sorted(rng.uniform(0.5, uninterrupted_s) for _ in range(KILLS)):
+        proc = subprocess.Popen(_build_args(cfg, root), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        try:
+            proc.wait(timeout=when)  # finished before its kill time: nothing to kill
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+            killed += 1
+        assert _wait_gone(proc.pid) == [], "a process of the killed build survived"
+    assert killed >= 1
+
+    final = subprocess.Popen(_build_args(cfg, root), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    _, err = final.communicate(timeout=300)
+    assert final.returncode == 0, err
+    assert _wait_gone(final.pid) == [], "a worker outlived the finished build"
+    reference = verify(Store(str(tmp_path / "ref")))
+    assert reference.clean and _digest(root) == reference.digest
