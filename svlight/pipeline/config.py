@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import tomllib
 import typing
 from pathlib import Path
@@ -17,7 +18,9 @@ class ConfigError(ValueError):
     """A configuration that cannot be used; the message names the key."""
 
 
+@functools.lru_cache(maxsize=None)
 def _field_types(cls: type) -> dict[str, Any]:
+    # Resolving annotations is the slow part of parsing a config (every unit parses one).
     return typing.get_type_hints(cls)
 
 

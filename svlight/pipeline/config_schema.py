@@ -156,6 +156,9 @@ class TrainConfig:
     seed: int = opt(0, range=(0, 2**31 - 1), doc="seeds the weights, the shard order and every augmentation draw")
     checkpoint_every: int = opt(500, range=(1, 1 << 40), doc="steps between checkpoints (also at every epoch end)")
     val_max_batches: int = opt(50, range=(0, 1 << 40), doc="validation batches after each epoch; 0 = the whole val split")
+    threads: int = opt(0, range=(0, 1024), key=False,
+                       doc="torch CPU threads; 0 = torch's default (one per core). Use 1 when other jobs share "
+                           "the cores: oversubscribed OpenMP threads slow a step down 10x or more")
 
 
 @dataclass
@@ -169,6 +172,7 @@ class EvaluateConfig:
     max_probes: int = opt(0, range=(0, 1 << 40), doc="evaluate at most this many val probes (seeded pick); 0 = all")
     batch_size: int = opt(16, range=(1, 4096), doc="probes per inference batch")
     grid_rows: int = opt(6, range=(1, 64), doc="probes shown in the relit-sphere grid")
+    threads: int = opt(0, range=(0, 1024), key=False, doc="torch CPU threads; 0 = torch's default (see train.threads)")
 
 
 @dataclass

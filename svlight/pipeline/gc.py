@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
                                        table_to_bytes)
 from svlight.data_manifests.query import plan_keys
-from svlight.pipeline.store import TMP_MARK, Store
+from svlight.pipeline.store import Store
 from svlight.pipeline.verify import output_dirs, unit_dirs
 
 
@@ -42,12 +42,11 @@ def _drop_stale_rows(store: Store, stage: str, keep: set[str], report: GcReport,
 
 def gc(store: Store, stale: bool = False, dry_run: bool = False) -> GcReport:
     report = GcReport()
+    for rel in store.temp_files():
+        report.removed.append(rel)
+        if not dry_run:
+            store.rm(rel)
     for stage in stage_names_on_disk(store):
-        for name in store.ls(f"manifests/{stage}"):
-            if TMP_MARK in name:
-                report.removed.append(f"manifests/{stage}/{name}")
-                if not dry_run:
-                    store.rm(f"manifests/{stage}/{name}")
         if stale:
             keep = plan_keys(store, stage)
             if keep is not None:

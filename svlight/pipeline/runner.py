@@ -17,7 +17,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rich.console import Console
 
-from svlight.data_manifests.io import read_stage, unit_statuses, write_plan
+from svlight.data_manifests.io import PART_PREFIX, compact, read_stage, unit_statuses, write_plan
 from svlight.pipeline.cluster import open_executor, resolve_choice
 from svlight.pipeline.config import config_to_dict, keyed_slice
 from svlight.pipeline.config_schema import Config
@@ -92,18 +92,19 @@ def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, Unit
 
 def remove_temp_files(store: Store) -> int:
     """Delete half-written temp files left by a killed process (never a committed file)."""
-    n = 0
-    for stage in store.ls("manifests"):
-        for name in store.ls(f"manifests/{stage}"):
-            if TMP_MARK in name:
-                store.rm(f"manifests/{stage}/{name}")
-                n += 1
-    for folder in ("plans", ""):
-        for name in store.ls(folder):
-            if TMP_MARK in name:
-                store.rm(f"{folder}/{name}" if folder else name)
-                n += 1
-    return n
+    found = store.temp_files()
+    for rel in found:
+        store.rm(rel)
+    return len(found)
+
+
+COMPACT_THRESHOLD = 64  # part files of a stage above which the runner compacts it
+
+
+def compact_if_fragmented(store: Store, stage: str, threshold: int = COMPACT_THRESHOLD) -> int:
+    """Compact a stage's manifest when it holds more than ``threshold`` part files."""
+    parts = [n for n in store.ls(f"manifests/{stage}") if n.startswith(PART_PREFIX) and TMP_MARK not in n]
+    return compact(store, stage) if len(parts) > threshold else 0
 
 
 def write_snapshot(store: Store, config: Config, registry: str) -> None:
@@ -191,6 +192,9 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
             if rep.counts.get(Status.FAILED.value) and not rep.failures:
                 rep.failures.extend(_recorded_failures(store, name, set(specs)))
             row_cache.pop(name, None)
+            if todo:
+                # Many small part files make every later read slow: merge them once the stage is done.
+                compact_if_fragmented(store, name)
             report.stages.append(rep)
     return report
 

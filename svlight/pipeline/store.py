@@ -94,6 +94,13 @@ class Store:
         for path in self.fs.find(base):
             yield posixpath.relpath(path if self.is_local else "/" + path.lstrip("/"), self.root if self.is_local else "/" + self.root.lstrip("/"))
 
+    def temp_files(self) -> list[str]:
+        """Half-written temp files a killed process left (root, plans, manifests, outputs)."""
+        folders = ["", "plans"] + [f"manifests/{s}" for s in self.ls("manifests")]
+        for stage in self.ls("outputs"):
+            folders += [f"outputs/{stage}/{k}" for k in self.ls(f"outputs/{stage}")]
+        return [f"{d}/{n}" if d else n for d in folders for n in self.ls(d) if TMP_MARK in n]
+
     def rm(self, rel: str, recursive: bool = True) -> None:
         p = self.path(rel)
         if self.fs.exists(p):

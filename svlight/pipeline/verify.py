@@ -11,7 +11,7 @@ import pyarrow.compute as pc
 from svlight.data_manifests.io import read_stage, stage_names_on_disk
 from svlight.data_manifests.query import plan_keys
 from svlight.pipeline.keys import KEY_LENGTH, array_checksum, sha256_hex
-from svlight.pipeline.store import TMP_MARK, Store
+from svlight.pipeline.store import Store
 
 
 @dataclass
@@ -99,9 +99,6 @@ def verify(store: Store) -> VerifyReport:
     referenced: set[str] = set()
     lines: list[str] = []
     for stage in stage_names_on_disk(store):
-        for name in store.ls(f"manifests/{stage}"):
-            if TMP_MARK in name:
-                report.problems.append(f"{stage}: half-written temp file manifests/{stage}/{name} (run svlight gc)")
         table = read_stage(store, stage)
         if table is None:
             continue
@@ -124,5 +121,7 @@ def verify(store: Store) -> VerifyReport:
         for stage, dirs in unit_dirs(store, top).items():
             for d in sorted(dirs - referenced):
                 report.problems.append(f"{stage}: orphan {d} has no manifest row (run svlight gc)")
+    for rel in store.temp_files():
+        report.problems.append(f"half-written temp file {rel} (run svlight gc)")
     report.digest = sha256_hex("\n".join(sorted(lines)))
     return report
