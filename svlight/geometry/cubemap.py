@@ -62,8 +62,9 @@ def texel_solid_angles(n: int) -> np.ndarray:
 def latlong_directions(height: int, width: int) -> np.ndarray:
     """Unit directions through latlong pixel centres, float64 ``[H, W, 3]``, +Y up.
 
-    Matches Mitsuba 3's ``envmap`` parameterisation in its local frame, so a latlong
-    panorama loads as an envmap directly: row 0 is the zenith (+Y); with
+    The azimuth follows Mitsuba 3's ``envmap`` in its local frame. Mitsuba pins its first
+    and last rows to the poles, so ``svlight.render.envmap.mitsuba_rows`` re-grids a
+    pixel-centred panorama before loading it. Row 0 is nearest the zenith (+Y); with
     θ = π (v + 0.5)/H and φ = 2π (u + 0.5)/W the direction is
     (sin θ sin φ, cos θ, −sin θ cos φ): column 0 looks along −Z, W/4 along +X.
     """

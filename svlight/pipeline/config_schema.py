@@ -39,8 +39,10 @@ class ProceduralConfig:
     window_probability: float = opt(0.6, range=(0.0, 1.0), doc="per exterior wall")
     lamp_probability: float = opt(0.3, range=(0.0, 1.0))
     lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8))
-    light_base_radiance: float = opt(0.05, range=(1e-6, 1e3),
-                                     doc="emitter radiance before the lights stage's e~U[100,500] rescale")
+    light_base_radiance: float = opt(0.12, range=(1e-6, 1e3),
+                                     doc="emitter radiance before the lights stage's e~U[100,500] rescale; "
+                                         "0.12 puts the median image luminance near 0.18 at e=300 "
+                                         "(docs/render_calibration.md)")
 
 
 @dataclass
@@ -78,7 +80,9 @@ class LightsConfig:
     scale_range: tuple[float, float] = opt((100.0, 500.0), range=(0.0, 1e6), doc="e ~ U[low, high] per emitter")
     variants_per_house: int = opt(1, range=(1, 1000), doc="lighting variants (scenes) per house")
     remove_erroneous: bool = opt(True, doc="drop floor/wall/ceiling area emitters (paper §3.2)")
-    window_scale: float = opt(1.0, range=(0.0, 1e6), doc="multiplier on the outdoor panorama")
+    window_scale: float = opt(30.0, range=(0.0, 1e6),
+                              doc="multiplier on the outdoor panorama; 30 makes a daylit room about as bright as a "
+                                  "lamp-lit one at e=300 (docs/render_calibration.md)")
 
 
 @dataclass

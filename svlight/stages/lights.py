@@ -33,6 +33,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     scale = np.asarray(rescale_emitters(record, ctx.rng, *cfg.scale_range), np.float32)
     removed = erroneous_emitters(record) if cfg.remove_erroneous else []
     removed_idx = sorted(i for i, _ in removed)
+    scale[removed_idx] = 0.0  # the emitter goes, the floor or wall it was stays
     pool = ctx.params["pool"]
     pano_id, pano_key, rotation = "", "", 0.0
     n_windows = sum(s.is_window for s in record.shapes)
@@ -44,7 +45,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         raise Rejected(f"no light left: {len(removed_idx)} erroneous emitter(s) removed, "
                        f"{n_windows} window(s), {len(pool)} panorama(s) in the pool")
     ctx.write_arrays({"emission_scale": scale},
-                     {"rotation_deg": rotation, "removed_shapes": removed_idx, "window_scale": cfg.window_scale,
+                     {"rotation_deg": rotation, "removed_emitters": removed_idx, "window_scale": cfg.window_scale,
                       "panorama_key": pano_key},
                      item_arrays=())
     s = scale[emitters] if emitters else np.zeros(1, np.float32)
@@ -65,7 +66,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="lights",
-    version=1,
+    version=2,
     inputs=("ingest", "panoramas"),
     config=("lights",),
     unit="scene variant",

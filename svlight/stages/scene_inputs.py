@@ -43,7 +43,8 @@ def load_scene_inputs(ctx: UnitContext, keys: dict[str, str], geometry_only: boo
                        "scale": float(attrs.get("window_scale", 1.0))}
     elif record.environment is not None:
         environment = record.environment
-    return SceneInputs(record, lights["emission_scale"], [int(i) for i in attrs["removed_shapes"]], environment)
+    # Removed emitters carry a zero scale; their shapes stay in the scene.
+    return SceneInputs(record, lights["emission_scale"], [], environment)
 
 
 def pose_of(row: dict[str, Any]) -> dict[str, Any]:

@@ -1,0 +1,97 @@
+"""Light probes: HDR cubemaps ``[6, n, n, 3]`` and exact depth cubemaps ``[6, n, n]`` (paper §3.2).
+
+A probe sits at ``position`` with axes ``frame`` (3x3, columns = probe x, y, z in world;
+the scene camera's frame, DESIGN.md §6). The light cubemap is one render of a ``batch``
+sensor of the 6 faces; the depth cubemap is ray-cast through the texel centres, so it is
+noise-free: the distance in metres along each texel direction, ``far`` where nothing is hit
+(e.g. through a window).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import mitsuba as mi
+import numpy as np
+
+from svlight.geometry.cubemap import texel_directions
+from svlight.render.errors import check_finite
+from svlight.render.integrators import integrator_dict
+from svlight.render.raycast import cast_rays
+from svlight.render.scene_builder import build_scene
+from svlight.render.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
+from svlight.scenes.record import SceneRecord
+
+DEFAULT_FAR_M = 20.0
+
+
+def probe_depth(
+    scene: mi.Scene, position: np.ndarray, frame: np.ndarray, n: int, far: float = DEFAULT_FAR_M
+) -> np.ndarray:
+    """Distance (m) from ``position`` to the first surface through each texel centre, float32 ``[6, n, n]``."""
+    dirs = texel_directions(n).reshape(-1, 3) @ np.asarray(frame, np.float64).T
+    hits = cast_rays(scene, np.asarray(position, np.float64)[None], dirs)
+    return np.where(hits.hit, hits.t, float(far)).reshape(6, n, n).astype(np.float32)
+
+
+def render_cubemap(
+    scene: mi.Scene, sensor: mi.Sensor | int, spp: int, seed: int, integrator: mi.Integrator | None = None
+) -> np.ndarray:
+    """Render a ``cubemap_sensor`` (an object, or an index into the scene's sensors) -> ``[6, n, n, 3]``."""
+    img = mi.render(scene, sensor=sensor, integrator=integrator, seed=mitsuba_seed(seed), spp=int(spp))
+    light = film_to_cubemap(np.asarray(img, np.float32)[..., :3])
+    return check_finite("probe light", light)
+
+
+def render_probe(
+    scene: mi.Scene,
+    position: np.ndarray,
+    frame: np.ndarray,
+    n: int = 64,
+    spp: int = 1024,
+    seed: int = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One probe in an already loaded scene -> (light ``[6,n,n,3]`` float32, depth ``[6,n,n]`` float32)."""
+    sensor = mi.load_dict(cubemap_sensor(position, frame, n, spp, seed))
+    integ = mi.load_dict(integrator_dict(integrator, max_depth))
+    light = render_cubemap(scene, sensor, spp, seed, integ)
+    return light, probe_depth(scene, position, frame, n, far)
+
+
+def render_probes(
+    record: SceneRecord,
+    probes: Sequence[tuple[np.ndarray, np.ndarray]],
+    *,
+    n: int = 64,
+    spp: int = 1024,
+    seed: int | Sequence[int] = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """All probes of one image from a single scene load: ``[(light, depth), ...]`` in ``probes`` order.
+
+    ``probes`` holds (position, frame) pairs; ``seed`` is one seed per probe, or an int
+    from which probe i gets ``seed + i``.
+    """
+    seeds = expand_seeds(seed, len(probes))
+    sensors = [cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)]
+    scene = build_scene(
+        record,
+        emission_scale=emission_scale,
+        removed=removed,
+        environment=environment,
+        integrator=integrator_dict(integrator, max_depth),
+        sensors=sensors,
+    )
+    return [
+        (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
+        for i, ((p, f), s) in enumerate(zip(probes, seeds))
+    ]

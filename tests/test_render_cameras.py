@@ -1,0 +1,62 @@
+"""Viewpoint sampling and the recorded reasons for rejected views."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from render_scenes import box_room, use_render_variant
+
+from svlight.render.cameras import rejection_reason, sample_viewpoints, view_figures
+from svlight.render.scene_builder import build_scene
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _variant():
+    use_render_variant()
+
+
+def test_views_of_a_normal_room_respect_the_ranges():
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
+    scene = build_scene(room)
+    labels = [s.label for s in room.shapes]
+    views = sample_viewpoints(scene, ((0, 0, 0), (6.0, 2.7, 5.0)), np.random.default_rng(0), 30, labels=labels)
+    valid = [(pose, fig) for pose, fig in views if pose is not None]
+    assert len(valid) >= 15
+    for pose, fig in valid:
+        o, t = np.array(pose["origin"]), np.array(pose["target"])
+        pitch = np.degrees(np.arcsin((t - o)[1] / np.linalg.norm(t - o)))
+        assert 1.2 <= o[1] <= 1.8 and -15.0 <= pitch <= 10.0 and 50.0 <= pose["fov_deg"] <= 70.0
+        assert 0.5 <= o[0] <= 5.5 and 0.5 <= o[2] <= 4.5
+        assert fig["valid"] and fig["reason"] is None and fig["wall_distance_m"] >= 0.5
+        assert fig["max_surface_fraction"] <= 0.7 and fig["hit_fraction"] == 1.0
+    for pose, fig in views:
+        if pose is None:
+            assert not fig["valid"] and fig["reason"] and fig["candidate"]["fov_deg"] > 0
+
+
+def test_a_room_too_small_gives_reasons():
+    room = box_room((0, 0, 0), (0.6, 2.5, 0.6))
+    views = sample_viewpoints(build_scene(room), ((0, 0, 0), (0.6, 2.5, 0.6)), np.random.default_rng(1), 8)
+    assert all(pose is None for pose, _ in views)
+    for _, fig in views:
+        assert fig["reason"].startswith("too close to a wall (") and fig["reason"].endswith(" m < 0.5 m)")
+        assert fig["wall_distance_m"] < 0.5
+
+
+def test_one_surface_filling_the_view_is_rejected_and_named():
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
+    pose = {"origin": [3.0, 1.35, 1.2], "target": [3.0, 1.35, 0.0], "up": [0, 1, 0], "fov_deg": 50.0}
+    fig = view_figures(build_scene(room), pose, 640, 480, 16, [s.label for s in room.shapes])
+    assert fig["dominant_shape"] == 4 and fig["dominant_label"] == "wall"  # the -Z wall
+    assert fig["wall_distance_m"] == pytest.approx(1.2, abs=1e-5)
+    assert fig["max_surface_fraction"] > 0.9
+    reason = rejection_reason(fig, 0.5, 0.7)
+    assert reason == f"one surface fills {fig['max_surface_fraction']:.0%} of the view (> 70%)"
+
+
+def test_a_view_mostly_out_of_a_window_is_rejected():
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
+    pose = {"origin": [3.0, 1.35, 3.5], "target": [3.0, 1.35, 0.0], "up": [0, 1, 0], "fov_deg": 70.0}
+    fig = view_figures(build_scene(room, removed={4}), pose, 640, 480, 16)  # the -Z wall is gone
+    assert 0.0 < fig["hit_fraction"] < 0.5
+    assert rejection_reason(fig, 0.5, 0.7).startswith("the view is mostly outside (")
