@@ -231,7 +231,7 @@ def train(dataset: str = typer.Argument(..., help="a build root or a dataset fol
     try:
         metrics = run_train(dataset, run_dir, cfg, pretrained=pretrained, real_dir=real, resume=not fresh,
                             device=device, log=err.print)
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     out.print_json(json.dumps(metrics, default=float))
 
@@ -250,7 +250,7 @@ def evaluate(run_dir: str = typer.Argument(..., help="a training run folder"),
     target = out_dir or str(Path(run_dir) / "eval")
     try:
         results = run_evaluate(run_dir, dataset, target, cfg, real_dir=real, device=device, log=err.print)
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     out.print(f"results written to {target}", highlight=False)
     if isinstance(results, dict) and "markdown" in results:
