@@ -47,10 +47,11 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         depth.append(cache[key]["depth"][index])
     light_a = np.stack(light).astype(np.float32)
     depth_a = np.stack(depth).astype(np.float32)
-    light_sh = project_cubemap(light_a, lmax).astype(np.float32)  # [B, K, 3]
-    depth_sh = project_cubemap(depth_a, lmax).astype(np.float32)  # [B, K]
-    light_res = np.atleast_1d(fit_residual(light_a, light_sh))
-    depth_res = np.atleast_1d(fit_residual(depth_a, depth_sh))
+    # Channel axes stated, not inferred: a depth batch [B, 6, N, N] looks like a cubemap of RGB-less texels.
+    light_sh = project_cubemap(light_a, lmax, channels=True).astype(np.float32)  # [B, K, 3]
+    depth_sh = project_cubemap(depth_a, lmax, channels=False).astype(np.float32)  # [B, K]
+    light_res = np.atleast_1d(fit_residual(light_a, light_sh, channels=True))
+    depth_res = np.atleast_1d(fit_residual(depth_a, depth_sh, channels=False))
     deg = np.asarray(degrees(lmax))
     ctx.write_arrays({"light_sh": light_sh, "depth_sh": depth_sh})
     rows = []
@@ -64,7 +65,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="sh_fit",
-    version=1,
+    version=2,
     inputs=("filter", "render_probes", "render_camera"),
     config=("sh",),
     unit="batch of probes",
