@@ -13,11 +13,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "demo": {
         "build": {"name": "svlight-demo"},
-        "scenes": {"source": "procedural", "n_houses": 4, "procedural": {"max_rooms": 2}},
+        "scenes": {"source": "procedural", "n_houses": 8, "procedural": {"max_rooms": 3}},
         "panoramas": {"count": 8, "height": 64, "width": 128},
         "cameras": {"per_room": 1},
-        "camera_render": {"width": 320, "height": 240, "spp": 32},
-        "probes": {"face_size": 16, "spp": 128},
+        "camera_render": {"width": 320, "height": 240, "spp": 64},
+        "probes": {"face_size": 16, "spp": 256},
         "sh": {"batch_size": 32},
     },
     "smoke": {

@@ -50,12 +50,9 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
             (pose, validity), = sample_viewpoints(
                 scene, bbox, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=cfg.min_wall_distance,
-                max_single_surface_fraction=cfg.max_single_surface_fraction, labels=labels)
+                max_single_surface_fraction=cfg.max_single_surface_fraction,
+                min_hit_fraction=cfg.min_hit_fraction, labels=labels)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
-            if pose is not None and figures.get("hit_fraction", 1.0) < cfg.min_hit_fraction:
-                pose = None
-                validity["reason"] = (f"the view looks out of the house ({figures['hit_fraction']:.0%} of rays "
-                                      f"hit geometry < {cfg.min_hit_fraction:.0%})")
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
                 row = _row(ctx, f"{ctx.unit_id}-r{room}-x{attempt}", room, validity["candidate"], False, figures)
