@@ -105,10 +105,10 @@ class RssSampler:
         self._proc = psutil.Process()
 
     def _done(self) -> int:
+        # Committed units: part files plus the rows the runner has already compacted.
         try:
-            with os.scandir(self.manifest_dir) as it:
-                return sum(1 for e in it if e.name.startswith("part-"))
-        except FileNotFoundError:
+            return len(done_keys(Store(str(self.manifest_dir.parent.parent)), self.manifest_dir.name))
+        except (FileNotFoundError, OSError, ValueError):
             return 0
 
     def _loop(self) -> None:

@@ -107,23 +107,36 @@ def done_keys(store: Store, stage: str) -> set[str]:
     return keys
 
 
-def compact(store: Store, stage: str) -> int:
-    """Merge a stage's part files into one compacted file; returns the number of parts merged.
+def compact(store: Store, stage: str, parts_only: bool = False) -> int:
+    """Merge a stage's manifest files; returns the number of part files merged.
 
-    The compacted file is written (atomically) before any part is removed, and readers keep
-    the latest commit per unit, so a crash at any point loses nothing.
+    By default everything (parts and earlier compacted files) becomes one compacted file.
+    With ``parts_only`` just the part files are merged into a new compacted segment, so the
+    cost and memory of a compaction stay bounded by the parts, however large the stage.
+    The new file is written (atomically) before anything is removed, and readers keep the
+    latest commit per unit, so a crash at any point loses nothing.
     """
     parts, compacted = _manifest_files(store, stage)
-    if not parts and len(compacted) <= 1:
-        return 0
-    table = read_stage(store, stage)
+    if parts_only:
+        if not parts:
+            return 0
+        table = _latest_per_unit(_read_files(store, stage, parts))
+        merged = parts
+    else:
+        if not parts and len(compacted) <= 1:
+            return 0
+        table = read_stage(store, stage)
+        merged = parts + compacted
     assert table is not None
     table = table.sort_by([("unit_key", "ascending"), ("item_id", "ascending")])
     data = table_to_bytes(table)
     name = f"{COMPACTED_PREFIX}{sha256_hex(data)[:16]}.parquet"
     store.put_atomic(f"{manifest_dir(stage)}/{name}", data)
-    for n in parts + [c for c in compacted if c != name]:
-        store.rm(f"{manifest_dir(stage)}/{n}")
+    for n in merged:
+        if n != name:
+            store.rm(f"{manifest_dir(stage)}/{n}")
+    del table, data
+    pa.default_memory_pool().release_unused()  # hand the merge's buffers back, or RSS keeps the peak
     return len(parts)
 
 

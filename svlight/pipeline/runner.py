@@ -98,13 +98,14 @@ def remove_temp_files(store: Store) -> int:
     return len(found)
 
 
-COMPACT_THRESHOLD = 64  # part files of a stage above which the runner compacts it
+COMPACT_THRESHOLD = 64  # part files of a stage above which the runner compacts it when the stage ends
+COMPACT_EVERY = 1000  # committed units between compactions while a stage runs
 
 
 def compact_if_fragmented(store: Store, stage: str, threshold: int = COMPACT_THRESHOLD) -> int:
     """Compact a stage's manifest when it holds more than ``threshold`` part files."""
     parts = [n for n in store.ls(f"manifests/{stage}") if n.startswith(PART_PREFIX) and TMP_MARK not in n]
-    return compact(store, stage) if len(parts) > threshold else 0
+    return compact(store, stage, parts_only=True) if len(parts) > threshold else 0
 
 
 def write_snapshot(store: Store, config: Config, registry: str) -> None:
@@ -179,6 +180,10 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
                     prog.update(o.status)
                     if o.status == Status.FAILED.value and len(rep.failures) < MAX_FAILURE_LINES:
                         rep.failures.append(f"{name} {o.unit_id}: {o.message}")
+                    if prog.done % COMPACT_EVERY == 0:
+                        # Merge while the stage runs, so no read ever meets more than this many part files
+                        # (each costs ~60 KiB and ~0.5 ms to open). Parts still being written are untouched.
+                        compact(store, name, parts_only=True)
 
                 try:
                     executor.run(tasks(), on_outcome)
