@@ -65,7 +65,8 @@ def test_mesh_folder_scan_ids_digests_and_stale_files(tmp_path: Path) -> None:
     refs = list_houses(cfg)
     assert [r.house_id for r in refs] == ["house_0", "house_1"]
     assert [Path(r.location).name for r in refs] == ["h0.toml", "h1.toml"]
-    assert len(list_houses(_cfg(source="mesh", n_houses=1, paths=[str(tmp_path)]))) == 1
+    assert len(list_houses(_cfg(source="mesh", max_files=1, paths=[str(tmp_path)]))) == 1
+    assert len(list_houses(_cfg(source="mesh", n_houses=1, paths=[str(tmp_path)]))) == 2  # procedural count only
     assert load_house(refs[1], cfg).house_id == "house_1"
     # Editing the mesh changes the digest; a ref listed before the edit fails clearly.
     glb = tmp_path / "h1.glb"

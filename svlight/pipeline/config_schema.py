@@ -49,6 +49,7 @@ class ProceduralConfig:
 class ScenesConfig:
     source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml"))
     n_houses: int = opt(8, range=(1, 10_000_000), doc="procedural houses to generate")
+    max_files: int = opt(0, range=(0, 10_000_000), doc="mesh / XML sources: at most this many files; 0 = all")
     seed: int = opt(0, range=(0, 2**31 - 1), doc="procedural generator seed")
     paths: list = opt([], key=False, doc="mesh sidecars / XML files or folders (content is keyed, not the path)")
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)

@@ -22,7 +22,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     },
     "smoke": {
         "build": {"name": "svlight-smoke"},
-        "scenes": {"source": "mesh", "n_houses": 1},
+        "scenes": {"source": "mesh"},
         "panoramas": {"count": 2, "height": 32, "width": 64},
         "cameras": {"per_room": 1},
         "camera_render": {"width": 64, "height": 48, "spp": 8},

@@ -4,7 +4,8 @@
 "mitsuba_xml"), ``n_houses``, ``seed``, ``paths`` (files or folders: folders are scanned,
 not recursively, for ``*.toml`` sidecars or ``*.xml`` scenes) and ``procedural`` (fields of
 ``ProceduralParams``; ``n_rooms`` 0 or None draws the count). File sources list every file
-found, sorted, capped at ``n_houses`` when it is positive.
+found, sorted, capped at ``max_files`` when it is positive (``n_houses`` is the procedural
+count only, so a folder of 500 houses is never cut to a procedural default).
 
 A house's ``digest`` is the sha256 of its content (sidecar + mesh files, XML + the files
 it names, or the generator version + params + seed), so unit keys follow content, not
@@ -50,8 +51,9 @@ def list_houses(cfg: Any) -> list[HouseRef]:
     if source not in _SUFFIX:
         raise ValueError(f"unknown scene source {source!r} (one of {', '.join(SOURCES)})")
     files = _scan(list(cfg.paths), _SUFFIX[source])
-    if int(cfg.n_houses or 0) > 0:
-        files = files[: int(cfg.n_houses)]
+    cap = int(getattr(cfg, "max_files", 0) or 0)
+    if cap > 0:
+        files = files[:cap]
     refs = [_file_ref(source, f) for f in files]
     seen: dict[str, str] = {}
     for ref in refs:
