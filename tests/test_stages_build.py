@@ -159,3 +159,15 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
     status = json.loads(subprocess.run([sys.executable, "-m", "svlight", "status", str(root), "--json"],
                                        capture_output=True, text=True, check=True).stdout)
     assert status["render_probes"]["stale"] > 0  # the old probes stay for gc --stale
+
+
+def test_bdpt_is_selectable_for_probes_and_cameras(tmp_path: Path) -> None:
+    root = tmp_path / "root"
+    cfg = _cfg(root, **{"probes.integrator": "bdpt", "camera_render.integrator": "bdpt"})
+    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="render_probes"))
+    assert report.exit_code == 0, [s.failures for s in report.stages]
+    store = Store(str(root))
+    rows = current_table(store, "render_probes").to_pylist()
+    assert rows and all(r["integrator"] == "bdpt" for r in rows)
+    light = store.read_arrays(rows[0]["array_path"])["light"]
+    assert np.isfinite(light).all() and light.mean() > 0
