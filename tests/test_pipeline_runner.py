@@ -189,3 +189,17 @@ def test_fragmented_stage_is_compacted_after_it_runs(tmp_path: Path) -> None:
     assert verify(Store(str(tmp_path))).digest == digest
     # A digest does not depend on whether a stage was compacted: compare with a small threshold-free build.
     assert len(read_stage(Store(str(tmp_path)), "numbers")) == n
+
+
+def test_dead_worker_is_retried_then_recorded_as_failed(tmp_path: Path) -> None:
+    marker = tmp_path / "died-once"
+    cfg = numbers_config(6, scenes={"paths": ["die:n000002", f"dieonce:n000004:{marker}"]},
+                         cluster={"retries": 1})
+    report = build(cfg, tmp_path / "root", cluster="local", workers=2, until="numbers")
+    numbers = stage_report(report, "numbers")
+    assert marker.exists()  # n000004's first worker died, its retry succeeded
+    assert numbers.counts == {"ok": 5, "failed": 1}, numbers.counts
+    assert report.exit_code == 1
+    failed = _failed_rows(Store(str(tmp_path / "root")))
+    assert [r["unit_id"] for r in failed] == ["n000002"]
+    assert failed[0]["error_class"] == "KilledWorker"

@@ -76,7 +76,10 @@ def open_executor(cfg: ClusterConfig, choice: ClusterChoice) -> Iterator[tuple[E
     from distributed import Client, LocalCluster
 
     # A unit whose worker dies is re-run this many times before it is recorded as failed.
+    # A worker holds just the unit it runs (saturation 1.0): when it dies, no queued bystander
+    # is blamed and spends one of its retries.
     with dask.config.set({"distributed.scheduler.allowed-failures": cfg.retries,
+                          "distributed.scheduler.worker-saturation": 1.0,
                           "distributed.worker.daemon": False}):
         if choice.kind in ("local", "threads"):
             processes = choice.kind == "local"

@@ -2,11 +2,14 @@
 
 ``numbers`` makes one unit per integer (count = ``scenes.n_houses``), ``squares`` writes
 each square as an array, ``total`` sums them in one unit. A unit id listed in
-``scenes.paths`` as ``"fail:<id>"`` fails, so error handling can be tested.
+``scenes.paths`` as ``"fail:<id>"`` fails; ``"die:<id>"`` kills its worker process every
+time and ``"dieonce:<id>:<marker file>"`` only on the first attempt, so the retry of units
+whose worker died can be tested (process executors only: in-process it would end the build).
 """
 
 from __future__ import annotations
 
+import os
 from typing import Any, Iterable
 
 import numpy as np
@@ -23,8 +26,17 @@ def _plan_numbers(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def _run_numbers(ctx: UnitContext) -> list[dict[str, Any]]:
-    if f"fail:{ctx.unit_id}" in ctx.config.scenes.paths:
+    paths = ctx.config.scenes.paths
+    if f"fail:{ctx.unit_id}" in paths:
         raise ValueError(f"unit {ctx.unit_id} was told to fail")
+    if f"die:{ctx.unit_id}" in paths:
+        os._exit(17)  # a worker lost mid-unit: no exception, no row, the process is gone
+    for p in paths:
+        if p.startswith(f"dieonce:{ctx.unit_id}:"):
+            marker = p.split(":", 2)[2]
+            if not os.path.exists(marker):
+                open(marker, "w").close()
+                os._exit(17)
     return [{"value": int(ctx.params["i"]), "noise": float(ctx.rng.random())}]
 
 
