@@ -127,7 +127,7 @@ def status(root: str = typer.Argument(..., help="build root"),
                       str(s.items.get("ok", 0)), str(s.stale))
     out.print(table)
     for s in stages:
-        for reason, n in rejections(store, s.stage).most_common(5):
+        for reason, n in rejections(store, s.stage, grouped=True).most_common(5):
             out.print(f"  {s.stage} rejected x{n}: {escape(str(reason))}", highlight=False)
         if show_failures or s.units.get("failed"):
             for f in failures(store, s.stage)[:20]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
@@ -96,12 +97,22 @@ def failures(store: Store, stage: str) -> list[dict[str, Any]]:
     return failed.select(["unit_id", "error_class", "error_message", "traceback_digest"]).to_pylist()
 
 
-def rejections(store: Store, stage: str) -> Counter:
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def reason_category(reason: str | None) -> str:
+    """A rejection reason with its numbers replaced by '#', so equal causes group together."""
+    return _NUMBER.sub("#", reason or "(no reason given)").strip()
+
+
+def rejections(store: Store, stage: str, grouped: bool = False) -> Counter:
+    """Rejection reasons of the current plan's rows, as written or grouped by ``reason_category``."""
     table = current_table(store, stage, ok_only=False)
     if table is None:
         return Counter()
     rej = table.filter(pc.equal(table["status"], "rejected"))
-    return Counter(rej["reason"].to_pylist())
+    reasons = rej["reason"].to_pylist()
+    return Counter(reason_category(r) for r in reasons) if grouped else Counter(reasons)
 
 
 def dataset_dir(store: Store) -> str | None:

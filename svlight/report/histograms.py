@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 from typing import Mapping, Sequence
 
@@ -10,14 +9,10 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from svlight.data_manifests.query import reason_category  # noqa: F401  (re-exported for the report)
+
 DPI = 80
 KEPT, DROPPED = "#3cb44b", "#e6194b"
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-
-
-def reason_category(reason: str | None) -> str:
-    """A rejection reason with its numbers replaced by '#', so equal causes group together."""
-    return _NUMBER.sub("#", reason or "(no reason given)").strip()
 
 
 def _no_data(ax: Axes, message: str) -> None:
