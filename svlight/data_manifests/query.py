@@ -30,6 +30,11 @@ class StageStatus:
                 "items": dict(self.items), "stale": self.stale}
 
 
+def rows_of_units(table: pa.Table, keys: set[str] | list[str]) -> pa.Array:
+    """Mask of the rows whose unit key is in ``keys``."""
+    return pc.is_in(table["unit_key"], value_set=pa.array(sorted(keys), pa.string()))
+
+
 def snapshot(store: Store) -> dict[str, Any] | None:
     if not store.exists(CONFIG_SNAPSHOT):
         return None
@@ -67,7 +72,7 @@ def stage_status(store: Store, stage: str) -> StageStatus:
     st.stale = len(set(statuses) - scope)
     table = read_stage(store, stage, ["unit_key", "status"])
     if table is not None and scope:
-        cur = table.filter(pc.is_in(table["unit_key"], value_set=pa.array(sorted(scope), pa.string())))
+        cur = table.filter(rows_of_units(table, scope))
         st.items.update(cur["status"].to_pylist())
     return st
 
@@ -83,7 +88,7 @@ def current_table(store: Store, stage: str, ok_only: bool = True) -> pa.Table | 
     if table is None:
         return None
     if keys is not None:
-        table = table.filter(pc.is_in(table["unit_key"], value_set=pa.array(sorted(keys), pa.string())))
+        table = table.filter(rows_of_units(table, keys))
     if ok_only:
         table = table.filter(pc.equal(table["status"], "ok"))
     return table

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from svlight.render.tonemap import luminance
+
 # The network's local patch is 150x150 pixels of its 341x256 input image.
 PATCH_FRACTION = (150.0 / 341.0, 150.0 / 256.0)  # of the image width, height
 ALBEDO_FLOOR = 1e-3
-
-
-def _lum(rgb: np.ndarray) -> np.ndarray:
-    return rgb[..., 0] * 0.2126 + rgb[..., 1] * 0.7152 + rgb[..., 2] * 0.0722
 
 
 def patch_bounds(u: int, v: int, width: int, height: int, size: int = 7) -> tuple[np.ndarray, np.ndarray]:
@@ -29,7 +27,7 @@ def patch_targets(rgb: np.ndarray, albedo: np.ndarray, u: int, v: int, size: int
     """
     h, w = rgb.shape[:2]
     xs, ys = patch_bounds(u, v, w, h, size)
-    shading = _lum(rgb) / np.maximum(_lum(albedo), ALBEDO_FLOOR)
+    shading = luminance(rgb) / np.maximum(luminance(albedo), ALBEDO_FLOOR)
     alb = np.zeros((size, size, 3), np.float32)
     sh = np.zeros((size, size), np.float32)
     for i in range(size):

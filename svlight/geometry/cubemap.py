@@ -59,6 +59,12 @@ def texel_solid_angles(n: int) -> np.ndarray:
     return np.broadcast_to(w, (6, n, n)).copy()
 
 
+def mean_intensity(cube: np.ndarray) -> float:
+    """Solid-angle-weighted mean over the sphere of the texels' mean of R, G and B (``[6, N, N, 3]``)."""
+    w = texel_solid_angles(cube.shape[1])
+    return float((np.asarray(cube).mean(axis=-1) * w).sum() / w.sum())
+
+
 def latlong_directions(height: int, width: int) -> np.ndarray:
     """Unit directions through latlong pixel centres, float64 ``[H, W, 3]``, +Y up.
 

@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
-import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
                                        table_to_bytes)
-from svlight.data_manifests.query import plan_keys
+from svlight.data_manifests.query import plan_keys, rows_of_units
 from svlight.pipeline.store import Store
 from svlight.pipeline.verify import output_dirs, unit_dirs
 
@@ -31,7 +30,7 @@ def _drop_stale_rows(store: Store, stage: str, keep: set[str], report: GcReport,
         elif name.startswith(COMPACTED_PREFIX):
             # Rewrite this file alone without its stale rows (not the whole stage: parts stay parts).
             table = pq.read_table(store.path(rel), filesystem=store.fs)
-            stale = pc.invert(pc.is_in(table["unit_key"], value_set=pa.array(sorted(keep), pa.string())))
+            stale = pc.invert(rows_of_units(table, keep))
             n = pc.sum(stale).as_py() or 0
             if n and not dry_run:
                 kept = table.filter(pc.invert(stale))

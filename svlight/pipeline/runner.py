@@ -18,6 +18,7 @@ import pyarrow.compute as pc
 from rich.console import Console
 
 from svlight.data_manifests.io import PART_PREFIX, compact, read_stage, unit_statuses, write_plan
+from svlight.data_manifests.query import rows_of_units
 from svlight.pipeline.cluster import open_executor, resolve_choice
 from svlight.pipeline.config import config_to_dict, keyed_slice
 from svlight.pipeline.config_schema import Config
@@ -120,7 +121,7 @@ def current_rows(store: Store, stage: str, keys: set[str], ok_only: bool = True)
     table = read_stage(store, stage)
     if table is None:
         return None
-    mask = pc.is_in(table["unit_key"], value_set=pa.array(sorted(keys), pa.string()))
+    mask = rows_of_units(table, keys)
     if ok_only:
         mask = pc.and_(mask, pc.equal(table["status"], Status.OK.value))
     return table.filter(mask)

@@ -6,10 +6,9 @@ import json
 from dataclasses import dataclass, field
 
 import pyarrow as pa
-import pyarrow.compute as pc
 
 from svlight.data_manifests.io import read_stage, stage_names_on_disk
-from svlight.data_manifests.query import plan_keys
+from svlight.data_manifests.query import plan_keys, rows_of_units
 from svlight.pipeline.keys import KEY_LENGTH, array_checksum, sha256_hex
 from svlight.pipeline.store import Store
 
@@ -115,7 +114,7 @@ def verify(store: Store) -> VerifyReport:
             _check_unit(store, stage, row["unit_id"], row["array_path"], sums, report)
         keys = plan_keys(store, stage)
         if keys is not None:
-            table = table.filter(pc.is_in(table["unit_key"], value_set=pa.array(sorted(keys), pa.string())))
+            table = table.filter(rows_of_units(table, keys))
         lines.extend(digest_lines(table))
     for top in ("arrays", "outputs"):
         for stage, dirs in unit_dirs(store, top).items():

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import Any, Iterable
 
+from svlight.geometry.cubemap import mean_intensity
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.pipeline.status import Rejected
 from svlight.schemas.render import FILTER_FIELDS
-from svlight.stages.render_probes import mean_intensity
 
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:

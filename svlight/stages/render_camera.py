@@ -8,6 +8,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
+from svlight.render.tonemap import luminance
 from svlight.schemas.render import RENDER_CAMERA_FIELDS
 from svlight.stages.scene_inputs import load_scene_inputs, pose_of
 
@@ -33,10 +34,6 @@ def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
     """float16 for storage (DESIGN.md §4), clamping what exceeds its range; returns the clamp count."""
     over = int(np.count_nonzero(x > FLOAT16_MAX))
     return np.minimum(x, FLOAT16_MAX).astype(np.float16), over
-
-
-def luminance(rgb: np.ndarray) -> np.ndarray:
-    return rgb[..., 0] * 0.2126 + rgb[..., 1] * 0.7152 + rgb[..., 2] * 0.0722
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:

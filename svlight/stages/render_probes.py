@@ -8,17 +8,10 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from svlight.geometry.cubemap import mean_intensity
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import RENDER_PROBES_FIELDS
 from svlight.stages.scene_inputs import load_scene_inputs
-
-
-def mean_intensity(light: np.ndarray) -> float:
-    """Solid-angle-weighted mean over the sphere of the texels' mean of R, G and B."""
-    from svlight.geometry.cubemap import texel_solid_angles
-
-    w = texel_solid_angles(light.shape[1])
-    return float((light.mean(axis=-1) * w).sum() / w.sum())
 
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
