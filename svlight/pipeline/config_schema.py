@@ -97,6 +97,14 @@ class CamerasConfig:
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
     max_tries: int = opt(20, range=(1, 10_000))
+    min_headroom_m: float = opt(2.0, range=(0.1, 20.0),
+                                doc="a horizontal surface is walkable floor when the next surface above is at least "
+                                    "this far (table tops are not); docs/pipeline.md")
+    min_inside_fraction: float = opt(0.8, range=(0.0, 1.0),
+                                     doc="a point is inside the house when this share of rays in all directions hit "
+                                         "geometry (cameras, walkable floor, probes)")
+    min_room_area_m2: float = opt(1.0, range=(0.0, 1e4),
+                                  doc="rooms found by ray casting (sources without rooms) smaller than this are dropped")
 
 
 @dataclass

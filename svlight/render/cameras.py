@@ -1,12 +1,16 @@
 """Camera viewpoints per room, with the figures that decide whether a view is usable.
 
-A candidate stands at a uniform point of the room's floor plan (kept ``min_wall_distance``
-from the bounding box sides where the room is wide enough), ``height_range`` above the
-room's floor, with uniform yaw, pitch in ``pitch_range`` and a horizontal field of view in
-``fov_range``. A low-resolution grid of camera rays decides validity: the view is rejected
-when the ray through the image centre hits a surface closer than ``min_wall_distance``, or
-when one shape takes more than ``max_single_surface_fraction`` of the grid, or when fewer
-than ``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window).
+A room is the source's bounding box or, when the source gives none, a room found by
+``svlight.render.floor.find_rooms`` (its cells). A candidate stands at a uniform point of the
+room's floor plan (a bounding box is kept ``min_wall_distance`` from its sides where the room is
+wide enough; a found room uses its cells at least that far from every wall), ``height_range``
+above the walkable floor found under that point (``svlight.render.floor.walkable_floors``), with
+uniform yaw, pitch in ``pitch_range`` and a horizontal field of view in ``fov_range``. It is
+rejected when there is no walkable floor under it within the room, when it is outside the house
+(fewer than ``min_inside`` of the rays in all directions hit geometry), when the ray through the
+image centre hits a surface closer than ``min_wall_distance``, when one shape takes more than
+``max_single_surface_fraction`` of a low-resolution grid of camera rays, or when fewer than
+``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window).
 """
 
 from __future__ import annotations
@@ -17,8 +21,10 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
+from svlight.render.floor import FoundRoom, LEVEL_TOLERANCE_M, find_rooms, floor_under, inside_fraction, walkable_floors
 from svlight.render.raycast import cast_rays
 from svlight.render.sensors import pixel_directions, pose_frame
+from svlight.scenes.record import SceneRecord
 
 UP = (0.0, 1.0, 0.0)
 _CEILING_MARGIN_M = 0.05
@@ -54,6 +60,15 @@ def view_figures(
     }
 
 
+def placement_reason(floor: tuple[float, float] | None, inside: float, min_inside: float) -> str | None:
+    """Why a camera position is unusable (no floor under it, outside the house), or None."""
+    if floor is None:
+        return "no walkable floor under the camera"
+    if inside < min_inside:
+        return f"outside the house ({inside:.0%} of rays hit geometry < {min_inside:.0%})"
+    return None
+
+
 def rejection_reason(
     figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float, min_hit_fraction: float = 0.5
 ) -> str | None:
@@ -77,9 +92,40 @@ def _axis_range(lo: float, hi: float, margin: float) -> tuple[float, float]:
     return (lo + margin, hi - margin) if hi - lo > 2 * margin else ((lo + hi) / 2, (lo + hi) / 2)
 
 
+Region = tuple[Sequence[float], Sequence[float]] | FoundRoom
+
+
+def house_rooms(scene: mi.Scene, record: SceneRecord, *, min_headroom: float = 2.0, min_inside: float = 0.8,
+                min_wall_distance: float = 0.5, min_room_area: float = 1.0) -> list[tuple[int, Region]]:
+    """``(room index, region)`` per room: the source's bounding boxes, else rooms found by ray casting."""
+    if record.rooms:
+        return [(r.index, (r.bbox_min, r.bbox_max)) for r in record.rooms]
+    found = find_rooms(scene, record.bbox(), min_headroom=min_headroom, min_inside=min_inside,
+                       min_room_area=min_room_area, core_clearance=min_wall_distance)
+    return [(r.index, r) for r in found]
+
+
+def _draw_xz(room: Region, rng: np.random.Generator, margin: float) -> np.ndarray:
+    if isinstance(room, FoundRoom):
+        far = np.nonzero(room.clearance >= margin)[0]
+        pick = far if len(far) else np.arange(len(room.cells))
+        centre = room.cells[pick[int(rng.integers(len(pick)))]]
+        return centre + rng.uniform(-0.5, 0.5, size=2) * room.cell_size
+    lo, hi = np.asarray(room[0], np.float64), np.asarray(room[1], np.float64)
+    xr, zr = _axis_range(lo[0], hi[0], margin), _axis_range(lo[2], hi[2], margin)
+    return np.array([rng.uniform(*xr), rng.uniform(*zr)])
+
+
+def _floor_range(room: Region) -> tuple[float, float, float]:
+    """(lowest, highest) floor height a camera of ``room`` may stand on, and the room's top."""
+    if isinstance(room, FoundRoom):
+        return room.floor_y - LEVEL_TOLERANCE_M, room.floor_y + LEVEL_TOLERANCE_M, room.ceiling_y
+    return float(room[0][1]) - LEVEL_TOLERANCE_M, float(room[1][1]), float(room[1][1])
+
+
 def sample_viewpoints(
     scene: mi.Scene,
-    room_bbox: tuple[Sequence[float], Sequence[float]],
+    room_bbox: Region,
     rng: np.random.Generator,
     count: int,
     *,
@@ -91,29 +137,47 @@ def sample_viewpoints(
     min_wall_distance: float = 0.5,
     max_single_surface_fraction: float = 0.7,
     min_hit_fraction: float = 0.5,
+    min_headroom: float = 2.0,
+    min_inside: float = 0.8,
     probe_res: int = 16,
     labels: Sequence[str] | None = None,
 ) -> list[tuple[dict[str, Any] | None, dict[str, Any]]]:
-    """``count`` candidate views of a room: ``(pose or None if rejected, validity)`` each.
+    """``count`` candidate views of a room (a bounding box or a ``FoundRoom``): ``(pose or None, validity)``.
 
     A pose is ``{"origin", "target", "up", "fov_deg"}`` (horizontal fov, target 1 m ahead).
-    ``validity`` holds ``valid``, ``reason``, the ``view_figures`` and the ``candidate`` pose.
+    ``validity`` holds ``valid``, ``reason``, the ``view_figures``, the floor and inside figures
+    and the ``candidate`` pose.
     """
-    lo, hi = np.asarray(room_bbox[0], np.float64), np.asarray(room_bbox[1], np.float64)
-    xr, zr = _axis_range(lo[0], hi[0], min_wall_distance), _axis_range(lo[2], hi[2], min_wall_distance)
+    floor_lo, floor_hi, top = _floor_range(room_bbox)
+    draws = []
+    for _ in range(count):  # draw order kept from the bounding-box sampler: height, x, z, yaw, pitch, fov
+        h = rng.uniform(*height_range)
+        xz = _draw_xz(room_bbox, rng, min_wall_distance)
+        draws.append((h, xz, rng.uniform(0.0, 360.0), rng.uniform(*pitch_range), float(rng.uniform(*fov_range))))
+    y_start = float(np.asarray(scene.bbox().min)[1]) - 1.0
+    floors, ceilings = walkable_floors(scene, np.array([d[1] for d in draws]).reshape(-1, 2), y_start,
+                                       min_headroom=min_headroom, min_inside=min_inside)
     out: list[tuple[dict[str, Any] | None, dict[str, Any]]] = []
-    for _ in range(count):
-        y = min(lo[1] + rng.uniform(*height_range), hi[1] - _CEILING_MARGIN_M)
-        origin = np.array([rng.uniform(*xr), y, rng.uniform(*zr)])
-        forward = view_direction(rng.uniform(0.0, 360.0), rng.uniform(*pitch_range))
-        pose = {
-            "origin": origin.tolist(),
-            "target": (origin + forward).tolist(),
-            "up": list(UP),
-            "fov_deg": float(rng.uniform(*fov_range)),
-        }
-        figures = view_figures(scene, pose, width, height, probe_res, labels)
-        reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction)
-        validity = {"valid": reason is None, "reason": reason, **figures, "candidate": pose}
+    for k, (h, xz, yaw, pitch, fov) in enumerate(draws):
+        floor = floor_under(floors[k], ceilings[k], floor_lo, floor_hi)
+        base, ceiling = (floor[0], min(floor[1], top)) if floor else (floor_lo + LEVEL_TOLERANCE_M, top)
+        origin = np.array([xz[0], min(base + h, ceiling - _CEILING_MARGIN_M), xz[1]])
+        pose = {"origin": origin.tolist(), "target": (origin + view_direction(yaw, pitch)).tolist(),
+                "up": list(UP), "fov_deg": fov}
+        inside = float(inside_fraction(scene, origin[None])[0]) if floor else 0.0
+        placed = {"floor_y": floor[0] if floor else None, "inside_fraction": inside}
+        reason = placement_reason(floor, inside, min_inside)
+        figures: dict[str, Any] = {}
+        if reason is None:
+            figures = view_figures(scene, pose, width, height, probe_res, labels)
+            reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction)
+        validity = {"valid": reason is None, "reason": reason, **placed, **figures, "candidate": pose}
         out.append((pose if reason is None else None, validity))
     return out
+
+
+def supplied_figures(scene: mi.Scene, pose: dict[str, Any], width: int, height: int,
+                     labels: Sequence[str] | None = None) -> dict[str, Any]:
+    """The view figures of a source's own camera plus its inside fraction (recorded, not judged)."""
+    inside = float(inside_fraction(scene, np.asarray(pose["origin"], np.float64)[None])[0])
+    return {"inside_fraction": inside, **view_figures(scene, pose, width, height, labels=labels)}

@@ -1,4 +1,5 @@
-"""cameras — one unit per scene variant: viewpoints per room, with validity figures and reasons."""
+"""cameras — one unit per scene variant: viewpoints per room (found when the source has none), plus the
+source's own viewpoints, with validity figures and reasons."""
 
 from __future__ import annotations
 
@@ -28,30 +29,28 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.cameras import sample_viewpoints
+    from svlight.render.cameras import house_rooms, sample_viewpoints, supplied_figures
     from svlight.render.scene_builder import build_scene
     from svlight.render.variant import activate, choose_variant
 
     cfg, rcfg = ctx.config.cameras, ctx.config.camera_render
     record = load_record(ctx, ctx.params["ingest_key"])
-    if record.viewpoints:  # a source's own cameras are used as they are
-        return [_row(ctx, f"{ctx.unit_id}-s{i}", -1, {"origin": v.origin, "target": v.target, "up": v.up,
-                                                      "fov_deg": v.fov_deg}, True, {})
-                for i, v in enumerate(record.viewpoints)]
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
-    rooms = [(r.index, (r.bbox_min, r.bbox_max)) for r in record.rooms] or [(-1, record.bbox())]
+    rooms = house_rooms(scene, record, min_headroom=cfg.min_headroom_m, min_inside=cfg.min_inside_fraction,
+                        min_wall_distance=cfg.min_wall_distance, min_room_area=cfg.min_room_area_m2)
     rows: list[dict[str, Any]] = []
     reasons: Counter[str] = Counter()
-    for room, bbox in rooms:
+    for room, region in rooms:
         kept = 0
         for attempt in range(cfg.max_tries):
             (pose, validity), = sample_viewpoints(
-                scene, bbox, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
+                scene, region, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=cfg.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
-                min_hit_fraction=cfg.min_hit_fraction, labels=labels)
+                min_hit_fraction=cfg.min_hit_fraction, min_headroom=cfg.min_headroom_m,
+                min_inside=cfg.min_inside_fraction, labels=labels)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
@@ -63,8 +62,13 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
             kept += 1
             if kept == cfg.per_room:
                 break
+    # A source's own cameras are added to the sampled views, used as they are (the author meant them).
+    for i, v in enumerate(record.viewpoints):
+        pose = {"origin": v.origin, "target": v.target, "up": v.up, "fov_deg": v.fov_deg}
+        rows.append(_row(ctx, f"{ctx.unit_id}-s{i}", -1, pose, True, supplied_figures(scene, pose, rcfg.width,
+                                                                                      rcfg.height, labels)))
     if not any(r.get("status", "ok") == "ok" for r in rows):
-        summary = ", ".join(f"{n}x {k}" for k, n in reasons.most_common())
+        summary = ", ".join(f"{n}x {k}" for k, n in reasons.most_common()) or "no walkable floor found"
         raise Rejected(f"no valid view in {len(rows)} candidate(s) over {len(rooms)} room(s): {summary}")
     return rows
 
@@ -75,7 +79,7 @@ def _reason_kind(reason: str) -> str:
 
 STAGE = Stage(
     name="cameras",
-    version=1,
+    version=2,
     inputs=("lights",),
     config=("cameras", "camera_render.width", "camera_render.height"),
     unit="scene variant",
