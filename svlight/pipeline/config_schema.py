@@ -84,6 +84,17 @@ class LightsConfig:
     window_scale: float = opt(30.0, range=(0.0, 1e6),
                               doc="multiplier on the outdoor panorama; 30 makes a daylit room about as bright as a "
                                   "lamp-lit one at e=300 (docs/render_calibration.md)")
+    normalise_foreign: bool = opt(True, doc="bring every non-procedural scene to the procedural houses' exposure "
+                                            "(median 0.18 at e=300) with a pilot render before e is applied")
+    pilot_views: int = opt(4, range=(1, 64), doc="low-resolution views the normalisation pilot renders")
+    pilot_width: int = opt(64, range=(8, 1024), doc="pilot image width (4:3)")
+    pilot_spp: int = opt(16, range=(1, 4096), doc="pilot samples per pixel")
+    source_sky: str = opt("replace", choices=("replace", "keep"),
+                          doc="a source's own sky: replaced by a pool panorama when windows or openings let it in "
+                              "(replace), or always kept (keep)")
+    min_openings_fraction: float = opt(0.01, range=(0.0, 1.0),
+                                       doc="share of pilot rays leaving the scene above which it has openings "
+                                           "a pool panorama can shine through")
 
 
 @dataclass

@@ -29,6 +29,9 @@ LIGHTS_FIELDS = pa.schema([
     pa.field("removed", pa.string()),  # JSON list of {"shape", "name", "reason"}
     pa.field("scale_min", pa.float32()),
     pa.field("scale_max", pa.float32()),
+    pa.field("normalisation", pa.float32()),  # per-scene factor before e (1 for procedural houses)
+    pa.field("sky", pa.string()),  # "pool" | "own" | "none"
+    pa.field("calibration", pa.string()),  # JSON: pilot figures, openings, why this sky
 ])
 
 CAMERAS_FIELDS = pa.schema([

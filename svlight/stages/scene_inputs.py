@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from svlight.pipeline.stage import UnitContext
+from svlight.render.lights import scaled_environment
 from svlight.scenes.record import SceneRecord
 
 
@@ -43,6 +44,8 @@ def load_scene_inputs(ctx: UnitContext, keys: dict[str, str], geometry_only: boo
                        "scale": float(attrs.get("window_scale", 1.0))}
     elif record.environment is not None:
         environment = record.environment
+        if "environment_scale" in attrs:  # the lights stage's normalisation and e for the source's own sky
+            environment = scaled_environment(environment, float(attrs["environment_scale"]))
     # Removed emitters carry a zero scale; their shapes stay in the scene.
     return SceneInputs(record, lights["emission_scale"], [], environment)
 
