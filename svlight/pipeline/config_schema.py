@@ -111,7 +111,7 @@ class CamerasConfig:
     min_headroom_m: float = opt(2.0, range=(0.1, 20.0),
                                 doc="a horizontal surface is walkable floor when the next surface above is at least "
                                     "this far (table tops are not); docs/pipeline.md")
-    min_inside_fraction: float = opt(0.8, range=(0.0, 1.0),
+    min_inside_fraction: float = opt(0.7, range=(0.0, 1.0),
                                      doc="a point is inside the house when this share of rays in all directions hit "
                                          "geometry (cameras, walkable floor, probes)")
     min_room_area_m2: float = opt(1.0, range=(0.0, 1e4),
@@ -147,6 +147,18 @@ class ProbesConfig:
 class FilterConfig:
     min_mean_intensity: float = opt(0.01, range=(0.0, 1e6),
                                     doc="mean over texels and RGB channels, solid-angle weighted")
+    min_probe_inside: float = opt(0.5, range=(0.0, 1.0),
+                                  doc="probe_sampling: a probe whose rays in all directions hit geometry less often "
+                                      "than this is outside the house (redrawn, then rejected)")
+    enclosed_m: float = opt(0.05, range=(0.0, 10.0),
+                            doc="a probe whose depth cubemap is nearer than this over 95% of the sphere is enclosed "
+                                "(inside an object) and rejected; 0 disables")
+    max_black_fraction: float = opt(0.9, range=(0.0, 1.0),
+                                    doc="probe_sampling: an image with more pixels black at exposure 1 (8-bit code 0 "
+                                        "after gamma 2.2) is rejected with its probes")
+    max_clipped_fraction: float = opt(0.5, range=(0.0, 1.0),
+                                      doc="probe_sampling: an image with more pixels at or above 1 (blown out) is "
+                                          "rejected with its probes")
 
 
 @dataclass

@@ -95,7 +95,7 @@ def _axis_range(lo: float, hi: float, margin: float) -> tuple[float, float]:
 Region = tuple[Sequence[float], Sequence[float]] | FoundRoom
 
 
-def house_rooms(scene: mi.Scene, record: SceneRecord, *, min_headroom: float = 2.0, min_inside: float = 0.8,
+def house_rooms(scene: mi.Scene, record: SceneRecord, *, min_headroom: float = 2.0, min_inside: float = 0.7,
                 min_wall_distance: float = 0.5, min_room_area: float = 1.0) -> list[tuple[int, Region]]:
     """``(room index, region)`` per room: the source's bounding boxes, else rooms found by ray casting."""
     if record.rooms:
@@ -138,7 +138,7 @@ def sample_viewpoints(
     max_single_surface_fraction: float = 0.7,
     min_hit_fraction: float = 0.5,
     min_headroom: float = 2.0,
-    min_inside: float = 0.8,
+    min_inside: float = 0.7,
     probe_res: int = 16,
     labels: Sequence[str] | None = None,
 ) -> list[tuple[dict[str, Any] | None, dict[str, Any]]]:

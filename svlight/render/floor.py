@@ -96,7 +96,7 @@ def vertical_crossings(scene: mi.Scene, xz: np.ndarray, y_start: float,
 
 
 def walkable_floors(scene: mi.Scene, xz: np.ndarray, y_start: float, *, min_headroom: float = 2.0,
-                    min_inside: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
+                    min_inside: float = 0.7) -> tuple[np.ndarray, np.ndarray]:
     """Walkable floors above each ``(x, z)``: ``floor`` and ``ceiling`` heights ``[N, K]``, NaN elsewhere."""
     ys, flat = vertical_crossings(scene, xz, y_start)
     gap = np.concatenate([ys[:, 1:] - ys[:, :-1], np.full((len(ys), 1), np.nan)], axis=1)
@@ -140,7 +140,7 @@ class FoundRoom:
 
 
 def find_rooms(scene: mi.Scene, bbox: tuple[np.ndarray, np.ndarray], *, min_headroom: float = 2.0,
-               min_inside: float = 0.8, min_room_area: float = 1.0, core_clearance: float = 0.5,
+               min_inside: float = 0.7, min_room_area: float = 1.0, core_clearance: float = 0.5,
                cell_size: float = 0.25) -> list[FoundRoom]:
     """Rooms of a scene without any: connected walkable floor cells (see the module notes), largest first."""
     lo, hi = np.asarray(bbox[0], np.float64), np.asarray(bbox[1], np.float64)

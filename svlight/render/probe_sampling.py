@@ -6,12 +6,18 @@ quadrant an integer pixel (u right, v down, from the top-left) is drawn uniforml
 ray through its centre gives the first hit, and the probe goes ``offset`` metres from it
 along the shading normal turned toward the camera. A draw is rejected when the ray hits
 nothing (window, sky) or when the offset crosses a surface (something lies within
-``offset + clearance`` along the normal); after ``max_tries`` draws the quadrant is rejected
-with the reason. Probe axes are the camera axes: only the position is sampled here.
+``offset + clearance`` along the normal). With ``checks`` (``PlacementChecks``) a draw is also
+rejected when its probe lies outside the house (fewer than ``min_inside`` of the rays in all
+directions hit geometry), below the lowest walkable floor under it
+(``svlight.render.floor.walkable_floors``), on an emitter (the ray hit an emitting shape) or
+inside one (most of its rays hit emitters). After ``max_tries`` draws the quadrant is rejected
+with the most frequent cause and the counts of the others. Probe axes are the camera axes: only
+the position is sampled here.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -19,11 +25,54 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
+from svlight.render.floor import sphere_directions, walkable_floors
 from svlight.render.raycast import cast_rays
 from svlight.render.sensors import pixel_directions, pose_frame
 
 QUADRANT_NAMES = ("top-left", "top-right", "bottom-left", "bottom-right")
 RAY_EPSILON_M = 1e-4  # start of the clearance ray above the hit, avoids re-hitting its own surface
+BELOW_FLOOR_TOLERANCE_M = 0.01
+INSIDE_EMITTER_SHARE = 0.9  # a probe whose rays nearly all hit emitters is inside a lamp
+
+
+@dataclass(frozen=True)
+class PlacementChecks:
+    """What makes a probe position unusable beyond a miss or a crossed surface."""
+
+    emitters: frozenset[int] = frozenset()  # record shape indices that emit (after the lights stage)
+    min_inside: float = 0.5  # probes sit 10 cm from walls, often beside a window: laxer than cameras
+    min_headroom: float = 2.0  # walkable floor, as for cameras
+    floor_min_inside: float = 0.7
+
+
+def placement_causes(scene: mi.Scene, positions: np.ndarray, hit_shapes: np.ndarray,
+                     checks: PlacementChecks) -> list[str | None]:
+    """Per probe position, why it is unusable (outside, below the floor, on or inside an emitter) or None."""
+    p = np.asarray(positions, np.float64).reshape(-1, 3)
+    if len(p) == 0:
+        return []
+    d = sphere_directions()
+    around = cast_rays(scene, np.repeat(p, len(d), axis=0), np.tile(d, (len(p), 1)))
+    inside = around.hit.reshape(len(p), len(d)).mean(axis=1)
+    emitter_share = np.isin(around.shape_index, list(checks.emitters)).reshape(len(p), len(d)).mean(axis=1)
+    y_start = float(np.asarray(scene.bbox().min)[1]) - 1.0
+    floors, _ = walkable_floors(scene, p[:, [0, 2]], y_start, min_headroom=checks.min_headroom,
+                                min_inside=checks.floor_min_inside)
+    lowest = np.where(np.isfinite(floors).any(axis=1), np.nanmin(np.where(np.isfinite(floors), floors, np.inf),
+                                                                 axis=1), -np.inf)
+    causes: list[str | None] = []
+    for i in range(len(p)):
+        if int(hit_shapes[i]) in checks.emitters:
+            causes.append("probe on an emitter")
+        elif emitter_share[i] >= INSIDE_EMITTER_SHARE:
+            causes.append("probe inside an emitter")
+        elif inside[i] < checks.min_inside:
+            causes.append("probe outside the house")
+        elif p[i, 1] < lowest[i] - BELOW_FLOOR_TOLERANCE_M:
+            causes.append("probe below the floor")
+        else:
+            causes.append(None)
+    return causes
 
 
 @dataclass
@@ -71,11 +120,13 @@ def sample_probes(
     max_tries: int = 10,
     clearance: float = 0.01,
     labels: Sequence[str] | None = None,
+    checks: PlacementChecks | None = None,
 ) -> list[ProbeSample]:
     """The 4 probe samples of the image seen from ``pose`` (quadrant order 0..3).
 
     All ``max_tries`` candidates of a quadrant are drawn up front (vectorised ray casts) and
-    the first valid one is kept. ``labels`` (the record's shape labels) fills ``label``.
+    the first valid one is kept. ``labels`` (the record's shape labels) fills ``label``;
+    ``checks`` adds the placement checks (outside, below the floor, on or inside an emitter).
     """
     frame = pose_frame(pose)
     origin = np.asarray(pose["origin"], np.float64)
@@ -87,13 +138,28 @@ def sample_probes(
     safe_hit = np.where(hits.hit[:, None], hits.position, origin)
     side = cast_rays(scene, safe_hit + RAY_EPSILON_M * hits.normal, np.where(hits.hit[:, None], hits.normal, dirs))
     crosses = hits.hit & (side.t < offset + clearance)
-    ok = (hits.hit & ~crosses).reshape(4, max_tries)
+    placed = hits.hit & ~crosses
+    cause = np.full(len(dirs), None, object)
+    if checks is not None and placed.any():
+        where = np.nonzero(placed)[0]
+        probe_at = hits.position[where] + offset * hits.normal[where]
+        cause[where] = placement_causes(scene, probe_at, hits.shape_index[where], checks)
+        placed &= np.array([c is None for c in cause])
+    ok = placed.reshape(4, max_tries)
     misses, crossing = (~hits.hit).reshape(4, max_tries), crosses.reshape(4, max_tries)
+    cause = cause.reshape(4, max_tries)
 
     samples = []
     for q in range(4):
         if not ok[q].any():
-            if crossing[q].any():
+            found = Counter(c for c in cause[q] if c is not None)
+            if found:
+                (primary, n), *others = found.most_common()
+                rest = [f"{m} {c}" for c, m in others]
+                rest += [f"{int(crossing[q].sum())} offset crosses a surface"] if crossing[q].any() else []
+                rest += [f"{int(misses[q].sum())} without a hit"] if misses[q].any() else []
+                reason = f"{primary} ({n} of {max_tries} draws" + "".join(f"; {r}" for r in rest) + ")"
+            elif crossing[q].any():
                 reason = (
                     f"offset crosses a surface ({int(crossing[q].sum())} of {max_tries} draws; "
                     f"{int(misses[q].sum())} without a hit)"

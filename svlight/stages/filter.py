@@ -1,10 +1,13 @@
-"""filter — one unit per probe: keep it, or reject it as dark / behind a surface (paper §3.2)."""
+"""filter — one unit per probe: keep it, or reject it as enclosed (its depth cubemap is within a few cm all
+round: inside an object) or dark / behind a surface (paper §3.2)."""
 
 from __future__ import annotations
 
 from typing import Any, Iterable
 
-from svlight.geometry.cubemap import mean_intensity
+import numpy as np
+
+from svlight.geometry.cubemap import mean_intensity, texel_solid_angles
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.pipeline.status import Rejected
 from svlight.schemas.render import FILTER_FIELDS
@@ -16,9 +19,26 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
                        params={"image_id": r["image_id"], "key": r["unit_key"], "index": r["index"]})
 
 
+ENCLOSED_SHARE = 0.95
+
+
+def near_share(depth: np.ndarray, distance: float) -> float:
+    """Solid-angle share of a depth cubemap ``[6, N, N]`` nearer than ``distance`` metres."""
+    d = np.asarray(depth, np.float64)
+    w = texel_solid_angles(d.shape[-1])
+    return float((w * (d < distance)).sum() / w.sum())
+
+
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    threshold = ctx.config.filter.min_mean_intensity
-    light = ctx.read_arrays("render_probes", ctx.params["key"], ["light"])["light"][ctx.params["index"]]
+    cfg = ctx.config.filter
+    threshold = cfg.min_mean_intensity
+    arrays = ctx.read_arrays("render_probes", ctx.params["key"], ["light", "depth"])
+    light, depth = arrays["light"][ctx.params["index"]], arrays["depth"][ctx.params["index"]]
+    if cfg.enclosed_m > 0.0:
+        near = near_share(depth, cfg.enclosed_m)
+        if near >= ENCLOSED_SHARE:
+            raise Rejected(f"enclosed: {near:.0%} of the depth cubemap nearer than {cfg.enclosed_m:g} m "
+                           f"(>= {ENCLOSED_SHARE:.0%})")
     m = mean_intensity(light)
     if m < threshold:
         raise Rejected(f"dark / behind a surface: mean intensity {m:.4g} < {threshold:g}")
@@ -28,12 +48,12 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="filter",
-    version=1,
+    version=2,
     inputs=("render_probes",),
     config=("filter",),
     unit="probe",
     schema=FILTER_FIELDS,
     plan=plan,
     run=run,
-    doc="kept / rejected (dark, behind a surface) per probe",
+    doc="kept / rejected (enclosed by its depth cubemap, dark / behind a surface) per probe",
 )

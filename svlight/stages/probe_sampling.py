@@ -1,8 +1,11 @@
-"""probe_sampling — one unit per image: one probe per quadrant (paper §3.2)."""
+"""probe_sampling — one unit per image: one probe per quadrant (paper §3.2), none for a black or blown-out
+image; probes outside the house, below the floor, on or inside an emitter are redrawn, then rejected."""
 
 from __future__ import annotations
 
 from typing import Any, Iterable
+
+import numpy as np
 
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import PROBE_SAMPLING_FIELDS
@@ -21,22 +24,23 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
             inputs=(img["unit_key"], cam["unit_key"]),
             params={"pose": {"origin": list(cam["origin"]), "target": list(cam["target"]), "up": list(cam["up"]),
                              "fov_deg": float(cam["fov_deg"])},
-                    "width": img["width"], "height": img["height"], "keys": keys},
+                    "width": img["width"], "height": img["height"], "keys": keys, "image_key": img["unit_key"]},
         )
 
 
-def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.probe_sampling import sample_probes
-    from svlight.render.scene_builder import build_scene
-    from svlight.render.variant import activate, choose_variant
+def image_reason(rgb: np.ndarray, max_black: float, max_clipped: float) -> str | None:
+    """Why a camera image is unusable (black or blown out at exposure 1), or None."""
+    from svlight.render.tonemap import exposure_stats
 
-    cfg = ctx.config.probe_sampling
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
-    record = load_record(ctx, ctx.params["keys"]["ingest"])
-    scene = build_scene(record)
-    samples = sample_probes(scene, ctx.params["pose"], int(ctx.params["width"]), int(ctx.params["height"]),
-                            ctx.rng, border=cfg.border, offset=cfg.offset_m, max_tries=cfg.max_tries,
-                            labels=[s.label for s in record.shapes])
+    stats = exposure_stats(np.asarray(rgb, np.float32))
+    if stats["black_fraction"] > max_black:
+        return f"black image ({stats['black_fraction']:.0%} of pixels black at exposure 1 > {max_black:.0%})"
+    if stats["clipped_fraction"] > max_clipped:
+        return f"blown-out image ({stats['clipped_fraction']:.0%} of pixels >= 1 at exposure 1 > {max_clipped:.0%})"
+    return None
+
+
+def _rows(ctx: UnitContext, samples: list[Any]) -> list[dict[str, Any]]:
     rows = []
     for s in samples:
         probe_id = f"{ctx.unit_id}-q{s.quadrant}"
@@ -51,15 +55,40 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     return rows
 
 
+def run(ctx: UnitContext) -> list[dict[str, Any]]:
+    from svlight.render.probe_sampling import PlacementChecks, ProbeSample, sample_probes
+    from svlight.render.scene_builder import build_scene
+    from svlight.render.variant import activate, choose_variant
+
+    cfg, fcfg, ccfg = ctx.config.probe_sampling, ctx.config.filter, ctx.config.cameras
+    keys = ctx.params["keys"]
+    rgb = ctx.read_arrays("render_camera", ctx.params["image_key"], ["rgb"])["rgb"][0]
+    bad_image = image_reason(rgb, fcfg.max_black_fraction, fcfg.max_clipped_fraction)
+    if bad_image is not None:  # no probe of it is worth rendering
+        return _rows(ctx, [ProbeSample(q, "rejected", bad_image, 0) for q in range(4)])
+    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    record = load_record(ctx, keys["ingest"])
+    scale = np.asarray(ctx.read_arrays("lights", keys["lights"], ["emission_scale"])["emission_scale"])
+    emitters = frozenset(i for i, s in enumerate(record.shapes) if s.is_emitter and scale[i] > 0.0)
+    checks = PlacementChecks(emitters, min_inside=fcfg.min_probe_inside, min_headroom=ccfg.min_headroom_m,
+                             floor_min_inside=ccfg.min_inside_fraction)
+    scene = build_scene(record)
+    samples = sample_probes(scene, ctx.params["pose"], int(ctx.params["width"]), int(ctx.params["height"]),
+                            ctx.rng, border=cfg.border, offset=cfg.offset_m, max_tries=cfg.max_tries,
+                            labels=[s.label for s in record.shapes], checks=checks)
+    return _rows(ctx, samples)
+
+
 STAGE = Stage(
     name="probe_sampling",
-    version=1,
+    version=2,
     inputs=("render_camera", "cameras"),
-    config=("probe_sampling",),
+    config=("probe_sampling", "filter.min_probe_inside", "filter.max_black_fraction", "filter.max_clipped_fraction",
+            "cameras.min_headroom_m", "cameras.min_inside_fraction"),
     unit="image",
     schema=PROBE_SAMPLING_FIELDS,
     plan=plan,
     run=run,
     renders=True,
-    doc="4 probe records per image: pixel, hit point, normal, probe position",
+    doc="4 probe records per image: pixel, hit point, normal, probe position; sanity rejections with reasons",
 )
