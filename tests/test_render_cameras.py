@@ -60,3 +60,45 @@ def test_a_view_mostly_out_of_a_window_is_rejected():
     fig = view_figures(build_scene(room, removed={4}), pose, 640, 480, 16)  # the -Z wall is gone
     assert 0.0 < fig["hit_fraction"] < 0.5
     assert rejection_reason(fig, 0.5, 0.7).startswith("the view is mostly outside (")
+
+
+def _foreign_house_with_outlier():
+    from svlight.scenes.record import SceneRecord
+    from render_scenes import quad
+
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
+    stray = quad((3, -3, 2.5), (8, 0, 0), (0, 0, 8), name="stray")  # outlier geometry 3 m below the floor
+    return SceneRecord("foreign", "mesh", room.shapes + [stray])  # no rooms: the old sampler used the bbox
+
+
+def test_outlier_geometry_below_the_floor_puts_no_camera_under_it():
+    from svlight.render.cameras import house_rooms
+
+    record = _foreign_house_with_outlier()
+    scene = build_scene(record)
+    rooms = house_rooms(scene, record)
+    assert len(rooms) == 1 and rooms[0][1].floor_y == pytest.approx(0.0, abs=1e-5)
+    views = sample_viewpoints(scene, rooms[0][1], np.random.default_rng(3), 20)
+    valid = [(p, f) for p, f in views if p is not None]
+    assert len(valid) >= 5
+    assert not [f["reason"] for p, f in views if p is None and f["floor_y"] is None]  # every candidate stood on it
+    for pose, fig in valid:
+        assert 1.2 <= pose["origin"][1] <= 1.8 and fig["floor_y"] == pytest.approx(0.0, abs=1e-5)
+        assert fig["inside_fraction"] >= 0.7 and 0.0 <= pose["origin"][0] <= 6.0
+
+
+def test_candidates_outside_or_without_floor_are_rejected_with_their_reason():
+    from svlight.render.cameras import placement_reason
+
+    record = _foreign_house_with_outlier()
+    scene = build_scene(record)
+    # A room box far larger than the house: candidates outside it have no floor with a ceiling above.
+    views = sample_viewpoints(scene, ((-20, -3, -20), (26, 2.7, 25)), np.random.default_rng(4), 30)
+    reasons = [f["reason"] for p, f in views if p is None]
+    assert "no walkable floor under the camera" in reasons
+    for pose, fig in views:
+        o = pose["origin"] if pose else fig["candidate"]["origin"]
+        if pose is not None:
+            assert 0 <= o[0] <= 6 and 0 <= o[2] <= 5 and 1.2 <= o[1] <= 1.8
+    assert placement_reason((0.0, 2.7), 0.4, 0.7) == "outside the house (40% of rays hit geometry < 70%)"
+    assert placement_reason(None, 1.0, 0.7) == "no walkable floor under the camera"
