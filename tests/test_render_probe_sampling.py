@@ -94,3 +94,57 @@ def test_misses_are_redrawn_then_rejected():
             assert p.status == "ok" and p.pixel[1] > 0.75 * H and p.label is None
             redrawn += p.tries > 1
     assert redrawn >= 3
+
+
+def _checked_house(*extra):
+    """A 5 x 2.7 x 4 m room (no rooms recorded) over a 1 m crawl space, plus ``extra`` shapes."""
+    from render_scenes import box_shapes
+
+    room = box_room(LO, HI, extra=extra)
+    crawl = box_shapes((0.0, -1.0, 0.0), (5.0, -0.02, 4.0), inward=True, name="crawl")
+    return SceneRecord("checked", "mesh", room.shapes + crawl)
+
+
+def test_probes_on_an_emitter_are_redrawn_then_rejected_with_the_reason():
+    from svlight.render.probe_sampling import PlacementChecks
+
+    panel = quad((2.5, 1.35, 0.01), (2.5, 0, 0), (0, 1.35, 0), label="light", emission=(5, 5, 5))  # the -Z wall glows
+    record = _checked_house(panel)
+    scene = build_scene(record)
+    pose = {"origin": [2.5, 1.35, 3.5], "target": [2.5, 1.35, 0.0], "up": [0, 1, 0], "fov_deg": 40.0}
+    plain = sample_probes(scene, pose, 64, 48, np.random.default_rng(0), max_tries=3)
+    assert all(p.status == "ok" for p in plain)  # without checks the probes float 10 cm off the panel
+    checked = sample_probes(scene, pose, 64, 48, np.random.default_rng(0), max_tries=3,
+                            checks=PlacementChecks(frozenset({len(record.shapes) - 7})))
+    assert [p.reason for p in checked] == ["probe on an emitter (3 of 3 draws)"] * 4
+
+
+def test_probes_below_the_floor_or_outside_are_rejected_with_the_reason():
+    from svlight.render.probe_sampling import PlacementChecks
+
+    record = _checked_house()
+    scene = build_scene(record)
+    checks = PlacementChecks()
+    crawl_view = {"origin": [0.5, -0.5, 2.0], "target": [5.0, -0.6, 2.0], "up": [0, 1, 0], "fov_deg": 60.0}
+    probes = sample_probes(scene, crawl_view, 64, 48, np.random.default_rng(1), max_tries=2, checks=checks)
+    assert [p.reason for p in probes] == ["probe below the floor (2 of 2 draws)"] * 4
+    # A camera outside looking at a 1 m sign 14 m away: the probe 10 cm off it sees mostly sky.
+    outside = {"origin": [2.5, 1.0, -6.0], "target": [2.5, 1.0, -20.0], "up": [0, 1, 0], "fov_deg": 3.0}
+    far_wall = SceneRecord("w", "mesh", [*record.shapes, quad((2.5, 1.0, -20.0), (0.5, 0, 0), (0, 0.5, 0))])
+    probes = sample_probes(build_scene(far_wall), outside, 64, 48, np.random.default_rng(2), max_tries=2,
+                           checks=checks)
+    assert [p.reason for p in probes] == ["probe outside the house (2 of 2 draws)"] * 4
+
+
+def test_a_probe_inside_a_lamp_is_found():
+    from render_scenes import box_shapes
+
+    from svlight.render.probe_sampling import PlacementChecks, placement_causes
+
+    lamp = box_shapes((2.0, 1.0, 2.0), (2.4, 1.4, 2.4), inward=True, name="lamp", label="light", emission=(3, 3, 3))
+    record = _checked_house(*lamp)
+    n = len(record.shapes)
+    checks = PlacementChecks(frozenset(range(n - 6 - 6, n - 6)))  # the lamp's six faces (before the crawl space)
+    causes = placement_causes(build_scene(record), np.array([[2.2, 1.2, 2.2], [1.0, 1.2, 1.0]]),
+                              np.array([-1, -1]), checks)
+    assert causes == ["probe inside an emitter", None]

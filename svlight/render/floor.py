@@ -13,9 +13,10 @@ Rules (docs/pipeline.md, "Floor, inside, rooms"):
   but the point above it is outside; a table top has too little headroom.
 * **Rooms** (when the source has none): the scene's footprint is cut into square cells; walkable
   (cell, floor) nodes join when neighbours have floor and ceiling heights within ``LEVEL_TOLERANCE_M``
-  and a horizontal ray between their centres ``LINK_HEIGHT_M`` above the floor is unobstructed.
+  and horizontal rays between their centres ``LINK_HEIGHT_M`` above the floor and ``LINTEL_GAP_M``
+  below the ceiling are unobstructed: walls block both, a door's lintel the upper one.
   Only cells at least ``core_clearance`` from every wall (horizontally) take part, so openings
-  narrower than twice that (doors) split rooms; walls block the link ray. Connected components of
+  narrower than twice that split rooms even in thick walls without a lintel. Connected components of
   at least ``min_room_area`` are the rooms; cameras stand on their cells.
 """
 
@@ -34,6 +35,7 @@ FLOOR_SLOPE_DEG = 20.0
 INSIDE_DIRECTIONS = 64
 TEST_HEIGHT_M = 1.2
 LINK_HEIGHT_M = 1.2
+LINTEL_GAP_M = 0.15  # below the ceiling: a door's lintel blocks a link there, an open-plan room does not
 LEVEL_TOLERANCE_M = 0.25
 MAX_CROSSINGS = 12
 STEP_M = 1e-4  # restart a followed ray this far past its last hit
@@ -171,10 +173,13 @@ def find_rooms(scene: mi.Scene, bbox: tuple[np.ndarray, np.ndarray], *, min_head
                 if abs(fy[j] - fy[i]) <= LEVEL_TOLERANCE_M and abs(cy[j] - cy[i]) <= LEVEL_TOLERANCE_M:
                     pairs.append((i, j))
     links = np.asarray(pairs, np.int64).reshape(-1, 2)
-    if len(links):
+    for height in ("link", "lintel"):
+        if not len(links):
+            break
         a, b = links[:, 0], links[:, 1]
-        start = np.stack([xz[col[a], 0], fy[a] + LINK_HEIGHT_M, xz[col[a], 1]], axis=1)
-        end = np.stack([xz[col[b], 0], fy[a] + LINK_HEIGHT_M, xz[col[b], 1]], axis=1)
+        y = fy[a] + LINK_HEIGHT_M if height == "link" else np.minimum(cy[a], cy[b]) - LINTEL_GAP_M
+        start = np.stack([xz[col[a], 0], y, xz[col[a], 1]], axis=1)
+        end = np.stack([xz[col[b], 0], y, xz[col[b], 1]], axis=1)
         hits = cast_rays(scene, start, end - start)
         links = links[hits.t >= cell * (1.0 - 1e-6)]
     graph = coo_matrix((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(len(col), len(col)))
