@@ -44,7 +44,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         pano_id, pano_key = pool[int(ctx.rng.integers(len(pool)))]
         rotation = float(ctx.rng.uniform(0.0, 360.0))
     factor = calibration["factor"]
-    scale *= factor
+    scale[[i for i, s in enumerate(record.shapes) if s.is_emitter]] *= factor
     env_scale = 0.0
     if calibration["sky"] == "own":  # the sky is one more light: f times its own e
         env_scale = factor * float(ctx.rng.uniform(*cfg.scale_range))
