@@ -4,8 +4,8 @@ Each procedural house (the exposure reference, factor 1) is copied as a foreign 
 dropped (found again by ray casting) and every emitter's radiance multiplied by an absurd unit
 factor (x1000, x0.01). The pilot gives each copy a normalisation factor; the same camera views are
 then rendered with every emitter at factor x e = 300. Printed per house and unit: the pilot's
-factor, the median luminance, and its ratio to the procedural house's own median at e = 300
-(1 is perfect; the target is within a factor of 2), with the pilot's time against one view's.
+factor, the median luminance and its ratio to the target 0.18 (within a factor of 2 is the
+requirement), beside the procedural house's own ratio, and the pilot's time against one view's.
 
     python benchmarks/normalise_lights.py [--houses 3] [--width 80] [--spp 32]
 """
@@ -49,7 +49,7 @@ def main() -> None:
     activate(choose_variant())
     rng = np.random.default_rng(7)
     base = ProceduralConfig().light_base_radiance
-    ratios, pilot_s, view_s = [], [], []
+    ratios, own, pilot_s, view_s = [], [], [], []
     for h in range(args.houses):
         # The pipeline's procedural houses: the configured base radiance (the generator's own default is 0.05).
         house = generate_house(f"calib-{h}", seed=h, params=ProceduralParams(light_base_radiance=base))
@@ -60,6 +60,7 @@ def main() -> None:
                                                       width=args.width, height=args.width * 3 // 4) if p][:1]
         reference, seconds = _median(house, views, 1.0, args.width, args.spp)
         view_s.append(seconds)
+        own.append(reference / MIDDLE_GREY)
         print(f"house {h}: {len(views)} views, procedural median {reference:.4f} at e={E_MID:g} "
               f"(target {MIDDLE_GREY})")
         for unit in UNITS:
@@ -72,10 +73,12 @@ def main() -> None:
             pilot_s.append(time.perf_counter() - t0)
             factor = normalisation_factor(pilot.median_luminance)
             median, _ = _median(foreign, views, factor, args.width, args.spp)
-            ratios.append(median / reference)
+            ratios.append(median / MIDDLE_GREY)
             print(f"  x{unit:g}: factor {factor:.4g} ({len(pilot.poses)} pilot views, {pilot_s[-1]:.2f} s), "
-                  f"median {median:.4f}, ratio to procedural {median / reference:.2f}")
-    print(f"ratio foreign/procedural: median {np.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}")
+                  f"median {median:.4f}, ratio to target {median / MIDDLE_GREY:.2f}")
+    print(f"ratio to target, normalised foreign copies: median {np.median(ratios):.2f}, "
+          f"range {min(ratios):.2f}-{max(ratios):.2f}; procedural houses themselves: median {np.median(own):.2f}, "
+          f"range {min(own):.2f}-{max(own):.2f}")
     print(f"pilot time / one {args.width}px {args.spp}-spp view: {np.median(pilot_s) / np.median(view_s):.2f} "
           f"(medians {np.median(pilot_s):.2f} s / {np.median(view_s):.2f} s)")
 
