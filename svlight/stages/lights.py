@@ -48,7 +48,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     env_scale = 0.0
     if calibration["sky"] == "own":  # the sky is one more light: f times its own e
         env_scale = factor * float(ctx.rng.uniform(*cfg.scale_range))
-    calibration["environment_scale"] = env_scale
+    calibration.update(environment_scale=env_scale, windows=n_windows, pool=len(pool))
     emitters = [i for i, s in enumerate(record.shapes) if s.is_emitter and i not in set(removed_idx)]
     if not emitters and calibration["sky"] == "none":
         raise Rejected(f"no light left: {len(removed_idx)} erroneous emitter(s) removed, "
