@@ -2,11 +2,12 @@
 
 A dataset folder holds::
 
-    card.json, CARD.md          counts, keyed config, versions
+    card.json, CARD.md          counts, field dictionary, keyed config, versions, licences, warnings
     houses.parquet              house_id, split
     images.parquet              one row per image (IMAGES_SCHEMA), ``index`` = row in <split>.zarr/images
     probes.parquet              one row per kept probe (PROBES_SCHEMA), ``index`` = row in <split>.zarr probe arrays
-    train.zarr/, val.zarr/      Zarr v3 arrays (ARRAYS): chunk = one item, shard = a block of items
+    train.zarr/, val.zarr/      Zarr v3 arrays with dimension_names (DIMS) and self-describing attributes
+                                (``svlight.dataset.metadata``): chunk = one item, shard = a block of items
 
 Items are written in a seeded random order, so every shard mixes houses and a loader that
 visits shards in random order and shuffles within them reads fast and well mixed.
@@ -28,7 +29,11 @@ IMAGES_SCHEMA = pa.schema([
     pa.field("index", pa.int64()),
     pa.field("width", pa.int32()),
     pa.field("height", pa.int32()),
-    pa.field("fov_deg", pa.float32()),
+    pa.field("fov_deg", pa.float32()),  # horizontal: spans the image width
+    pa.field("fx_px", pa.float32()),  # pinhole focal length in pixels, (width / 2) / tan(fov / 2)
+    pa.field("fy_px", pa.float32()),  # square pixels: = fx_px
+    pa.field("cx_px", pa.float32()),  # principal point, pixels from the left edge (width / 2)
+    pa.field("cy_px", pa.float32()),  # pixels from the top edge (height / 2)
     pa.field("camera_to_world", pa.list_(pa.float32())),  # 4x4 row-major, columns x right, y up, z backward
 ])
 
@@ -59,5 +64,23 @@ PROBE_ARRAYS = {
     "albedo": ("float32", (PATCH_TARGET, PATCH_TARGET, 3)),  # linear reflectance of the local patch
     "shading": ("float32", (PATCH_TARGET, PATCH_TARGET)),  # linear shading = luminance(image) / luminance(albedo)
 }
+# The probe cubemaps beside their SH (optional in a SplitWriter; the split stage always writes them).
+PROBE_CUBE_ARRAYS = {
+    "light_cube": ("float32", 3),  # [6, N, N, 3] linear RGB radiance of the probe's 6 faces
+    "depth_cube": ("float32", 0),  # [6, N, N] distance in metres along each texel direction
+}
+
+# Zarr v3 dimension_names of every array (xarray reads them as dims; names differ where sizes may).
+DIMS = {
+    "images": ("image", "row", "col", "channel"),
+    "light_sh": ("probe", "sh_coeff", "channel"),
+    "depth_sh": ("probe", "sh_coeff"),
+    "albedo": ("probe", "patch_row", "patch_col", "channel"),
+    "shading": ("probe", "patch_row", "patch_col"),
+    "light_cube": ("probe", "face", "face_row", "face_col", "channel"),
+    "depth_cube": ("probe", "face", "face_row", "face_col"),
+}
+
 IMAGES_PER_SHARD = 16
 PROBES_PER_SHARD = 1024
+CUBES_PER_SHARD = 64  # a 64-texel light cubemap is 288 KiB: 64 of them make an 18 MiB shard

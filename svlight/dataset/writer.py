@@ -1,4 +1,4 @@
-"""Streaming writer of one split of the consolidated dataset (images and probe targets)."""
+"""Streaming writer of one split of the consolidated dataset (images, probe targets, probe cubemaps)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 import zarr
 
-from svlight.dataset.layout import IMAGES_PER_SHARD, PROBE_ARRAYS, PROBES_PER_SHARD
+from svlight.dataset.layout import (CUBES_PER_SHARD, DIMS, IMAGES_PER_SHARD, PROBE_ARRAYS, PROBE_CUBE_ARRAYS,
+                                    PROBES_PER_SHARD)
 from svlight.pipeline.keys import KEY_LENGTH
 from svlight.pipeline.store import Store
 
@@ -16,25 +17,37 @@ from svlight.pipeline.store import Store
 class SplitWriter:
     """Creates ``<dir>/<split>.zarr`` with fixed sizes, then takes items in order, block by block.
 
-    Checksums are accumulated while writing (same value as ``keys.array_checksum`` of the
-    whole stored array), so a large dataset is never read back to be checksummed.
+    Every array gets Zarr v3 ``dimension_names`` (``layout.DIMS``) and the attributes passed in
+    ``array_attrs`` (name -> dict); ``group_attrs`` go on the group. With ``face_size`` the probe
+    cubemaps (``layout.PROBE_CUBE_ARRAYS``) are created too. Checksums are accumulated while
+    writing (same value as ``keys.array_checksum`` of the whole stored array), so a large dataset
+    is never read back to be checksummed.
     """
 
     def __init__(self, store: Store, rel_dir: str, split: str, n_images: int, image_hw: tuple[int, int],
-                 n_probes: int):
+                 n_probes: int, face_size: int | None = None, group_attrs: dict[str, Any] | None = None,
+                 array_attrs: dict[str, dict[str, Any]] | None = None):
         self.rel = f"{rel_dir}/{split}.zarr" if rel_dir else f"{split}.zarr"
+        self.store = store
         store.rm(self.rel)
         self.group = zarr.open_group(store.zarr_store(self.rel), mode="w", zarr_format=3)
+        if group_attrs:
+            self.group.attrs.update(group_attrs)
         h, w = image_hw
-        self.arrays: dict[str, Any] = {
-            "images": self.group.create_array(
-                "images", shape=(n_images, h, w, 3), dtype="float16", chunks=(1, h, w, 3),
-                shards=(max(1, min(IMAGES_PER_SHARD, n_images)), h, w, 3), fill_value=0),
-        }
+        specs: dict[str, tuple[str, tuple[int, ...], int, int]] = {
+            "images": ("float16", (h, w, 3), n_images, IMAGES_PER_SHARD)}
         for name, (dtype, shape) in PROBE_ARRAYS.items():
+            specs[name] = (dtype, shape, n_probes, PROBES_PER_SHARD)
+        if face_size is not None:
+            for name, (dtype, channels) in PROBE_CUBE_ARRAYS.items():
+                shape = (6, face_size, face_size) + ((channels,) if channels else ())
+                specs[name] = (dtype, shape, n_probes, CUBES_PER_SHARD)
+        self.arrays: dict[str, Any] = {}
+        for name, (dtype, shape, n, per_shard) in specs.items():
             self.arrays[name] = self.group.create_array(
-                name, shape=(n_probes, *shape), dtype=dtype, chunks=(1, *shape),
-                shards=(max(1, min(PROBES_PER_SHARD, n_probes)), *shape), fill_value=0)
+                name, shape=(n, *shape), dtype=dtype, chunks=(1, *shape),
+                shards=(max(1, min(per_shard, n)), *shape), fill_value=0, dimension_names=DIMS[name],
+                attributes=(array_attrs or {}).get(name))
         self._next = {k: 0 for k in self.arrays}
         self._hash = {}
         for k, a in self.arrays.items():
@@ -55,8 +68,21 @@ class SplitWriter:
         self._next[name] = start + len(block)
 
     def checksums(self) -> dict[str, str]:
-        """Checksums keyed ``zarr:<group>:<array>`` for the manifest (every item must be written)."""
+        """Checksums keyed ``zarr:<group>:<array>`` for the manifest (every item must be written).
+
+        Also consolidates the group's metadata, so readers such as ``xarray.open_zarr`` open it in one read.
+        """
         for k, a in self.arrays.items():
             if self._next[k] != a.shape[0]:
                 raise ValueError(f"{self.rel}/{k}: {self._next[k]} of {a.shape[0]} items written")
+        consolidate(self.store, self.rel)
         return {f"zarr:{self.rel}:{k}": h.hexdigest()[:KEY_LENGTH] for k, h in self._hash.items()}
+
+
+def consolidate(store: Store, rel: str) -> None:
+    """Consolidated metadata of a finished group (zarr warns that v3 has no spec for it yet; it is read widely)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        zarr.consolidate_metadata(store.zarr_store(rel))

@@ -140,6 +140,9 @@ class ShConfig:
 class SplitConfig:
     val_fraction: float = opt(0.104, range=(0.0, 1.0), doc="paper: 2,800 of 26,800 images")
     salt: str = opt("svlight-split-v1")
+    min_val_houses: int = opt(1, range=(0, 1_000_000),
+                              doc="with >= 2 houses, move the lowest-hash houses to val until it has this many "
+                                  "(one train house always stays); 0 = the hash rule alone")
 
 
 @dataclass

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 from collections import Counter, defaultdict
 from typing import Any, Iterable
 
@@ -11,9 +12,10 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from svlight.dataset.card import card_markdown, make_card
-from svlight.dataset.layout import IMAGES_PER_SHARD, IMAGES_SCHEMA, PROBES_SCHEMA, SPLITS
-from svlight.dataset.split_rule import assign_split
+from svlight.dataset.card import card_markdown, input_sources, make_card
+from svlight.dataset.layout import DIMS, IMAGES_PER_SHARD, IMAGES_SCHEMA, PROBES_SCHEMA, SPLITS
+from svlight.dataset.metadata import array_attrs, group_attrs
+from svlight.dataset.split_rule import assign_splits, split_warnings
 from svlight.dataset.targets import patch_targets
 from svlight.dataset.writer import SplitWriter
 from svlight.pipeline.config import keyed_slice
@@ -24,23 +26,34 @@ from svlight.schemas.split import HOUSE_INDEX_SCHEMA, SPLIT_FIELDS
 CARD_SECTIONS = ("build", "scenes", "panoramas", "lights", "cameras", "camera_render", "probe_sampling",
                  "probes", "filter", "sh", "split")
 
+log = logging.getLogger(__name__)
+
+
+def _sides(config: Any, house_ids: Iterable[str]) -> dict[str, str]:
+    cfg = config.split
+    return assign_splits(house_ids, cfg.salt, cfg.val_fraction, cfg.min_val_houses)
+
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
     houses = sorted(ctx.row_dicts("ingest"), key=lambda r: r["house_id"])
     if not houses:
         return
+    for message in split_warnings(_sides(ctx.config, [h["house_id"] for h in houses])):
+        log.warning("WARNING split: %s", message)  # planning runs in the driver: the user sees it
+    cubes = {r["probe_id"]: r for r in ctx.row_dicts("render_probes")}
     cams = {r["image_id"]: r for r in ctx.row_dicts("cameras")}
     renders = {r["image_id"]: r for r in ctx.row_dicts("render_camera")}
     sampled = {r["probe_id"]: r for r in ctx.row_dicts("probe_sampling")}
     filtered = {r["probe_id"]: r for r in ctx.row_dicts("filter")}
     probes, images_used = [], set()
     for r in sorted(ctx.row_dicts("sh_fit"), key=lambda r: r["probe_id"]):
-        s = sampled.get(r["probe_id"])
-        if s is None or r["image_id"] not in renders or r["image_id"] not in cams:
+        s, c = sampled.get(r["probe_id"]), cubes.get(r["probe_id"])
+        if s is None or c is None or r["image_id"] not in renders or r["image_id"] not in cams:
             continue
         f = filtered.get(r["probe_id"], {})
         probes.append({"probe_id": r["probe_id"], "image_id": r["image_id"], "sh_key": r["unit_key"],
-                       "index": r["index"], "quadrant": s["quadrant"], "u": s["u"], "v": s["v"],
+                       "index": r["index"], "cube_key": c["unit_key"], "cube_index": c["index"],
+                       "quadrant": s["quadrant"], "u": s["u"], "v": s["v"],
                        "u_norm": s["u_norm"], "v_norm": s["v_norm"], "position": s["position"],
                        "normal": s["normal"], "mean_intensity": f.get("mean_intensity"),
                        "light_residual": r["light_residual"], "depth_residual": r["depth_residual"]})
@@ -51,10 +64,12 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         images.append({"image_id": image_id, "house_id": rc["house_id"], "scene_id": rc["scene_id"],
                        "render_key": rc["unit_key"], "width": rc["width"], "height": rc["height"],
                        "origin": cam["origin"], "target": cam["target"], "up": cam["up"], "fov_deg": cam["fov_deg"]})
-    inputs = [h["unit_key"] for h in houses] + [i["render_key"] for i in images] + sorted({p["sh_key"] for p in probes})
+    inputs = ([h["unit_key"] for h in houses] + [i["render_key"] for i in images]
+              + sorted({p["sh_key"] for p in probes}) + sorted({p["cube_key"] for p in probes}))
     yield UnitSpec(unit_id="dataset", inputs=tuple(inputs),
                    params={"houses": [[h["house_id"], h["unit_key"]] for h in houses],
-                           "images": images, "probes": probes})
+                           "images": images, "probes": probes,
+                           "sources": input_sources(houses, ctx.row_dicts("lights"), ctx.row_dicts("panoramas"))})
 
 
 def _parquet_bytes(table: pa.Table) -> bytes:
@@ -64,7 +79,7 @@ def _parquet_bytes(table: pa.Table) -> bytes:
 
 
 def camera_to_world(img: dict[str, Any]) -> list[float]:
-    """4x4 row-major camera-to-world; columns x right, y up, z backward (DESIGN.md §6)."""
+    """4x4 row-major camera-to-world; columns x right, y up, z backward (docs/conventions.md)."""
     o, t, up = (np.asarray(img[k], np.float64) for k in ("origin", "target", "up"))
     z = o - t
     z /= np.linalg.norm(z)
@@ -76,16 +91,26 @@ def camera_to_world(img: dict[str, Any]) -> list[float]:
     return [float(v) for v in m.reshape(-1)]
 
 
+def intrinsics(width: int, height: int, fov_deg: float) -> dict[str, float]:
+    """Pinhole intrinsics in pixels of a horizontal field of view (square pixels, centred principal point)."""
+    f = (width / 2.0) / np.tan(np.radians(fov_deg) / 2.0)
+    return {"fx_px": float(f), "fy_px": float(f), "cx_px": width / 2.0, "cy_px": height / 2.0}
+
+
 def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_image: dict[str, list[dict]],
                  image_rows: list[dict], probe_rows: list[dict]) -> dict[str, str]:
     n_probes = sum(len(probes_by_image[i["image_id"]]) for i in images)
     h, w = (images[0]["height"], images[0]["width"]) if images else (1, 1)
-    writer = SplitWriter(ctx.store, ctx.output_dir(), split, len(images), (h, w), n_probes)
+    n, far = ctx.config.probes.face_size, ctx.config.probes.far_m
+    writer = SplitWriter(ctx.store, ctx.output_dir(), split, len(images), (h, w), n_probes, face_size=n,
+                         group_attrs=group_attrs(split, n, far, (h, w)),
+                         array_attrs={k: array_attrs(k, far, n) for k in DIMS})
     sh_cache: dict[str, dict[str, np.ndarray]] = {}
     targets: dict[str, list[np.ndarray]] = defaultdict(list)
     p_index = 0
     for b in range(0, len(images), IMAGES_PER_SHARD):
         block = []
+        cubes: dict[str, list[np.ndarray]] = defaultdict(list)  # streamed per block: cubemaps are large
         for i_local, img in enumerate(images[b : b + IMAGES_PER_SHARD]):
             i = b + i_local
             arr = ctx.read_arrays("render_camera", img["render_key"], ["rgb", "albedo"])
@@ -95,8 +120,17 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
             block.append(rgb)
             image_rows.append({"image_id": img["image_id"], "house_id": img["house_id"], "scene_id": img["scene_id"],
                                "split": split, "index": i, "width": w, "height": h, "fov_deg": img["fov_deg"],
-                               "camera_to_world": camera_to_world(img)})
+                               **intrinsics(w, h, img["fov_deg"]), "camera_to_world": camera_to_world(img)})
+            cube_cache: dict[str, dict[str, np.ndarray]] = {}  # one render_probes unit per image
             for p in probes_by_image[img["image_id"]]:
+                if p["cube_key"] not in cube_cache:
+                    cube_cache[p["cube_key"]] = ctx.read_arrays("render_probes", p["cube_key"], ["light", "depth"])
+                cube = cube_cache[p["cube_key"]]
+                light_cube, depth_cube = cube["light"][p["cube_index"]], cube["depth"][p["cube_index"]]
+                if light_cube.shape[:2] != (6, n):
+                    raise ValueError(f"probe {p['probe_id']}: cubemap {light_cube.shape} is not 6 faces of {n}")
+                cubes["light_cube"].append(light_cube)
+                cubes["depth_cube"].append(depth_cube)
                 if p["sh_key"] not in sh_cache:
                     sh_cache[p["sh_key"]] = ctx.read_arrays("sh_fit", p["sh_key"], ["light_sh", "depth_sh"])
                 sh = sh_cache[p["sh_key"]]
@@ -113,6 +147,8 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
                     "light_residual": p["light_residual"], "depth_residual": p["depth_residual"]})
                 p_index += 1
         writer.append("images", np.stack(block))
+        for name, items in cubes.items():
+            writer.append(name, np.stack(items))
     for name in ("light_sh", "depth_sh", "albedo", "shading"):
         if targets[name]:
             writer.append(name, np.stack(targets[name]))
@@ -120,8 +156,7 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    cfg = ctx.config.split
-    side = {h: assign_split(h, cfg.salt, cfg.val_fraction) for h, _ in ctx.params["houses"]}
+    side = _sides(ctx.config, [h for h, _ in ctx.params["houses"]])
     probes_by_image: dict[str, list[dict]] = defaultdict(list)
     for p in ctx.params["probes"]:
         probes_by_image[p["image_id"]].append(p)
@@ -146,7 +181,8 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         counts.update({f"{s}_houses": n_house.get(s, 0), f"{s}_images": n_img.get(s, 0),
                        f"{s}_probes": n_prb.get(s, 0)})
     card = make_card(ctx.config.build.name, counts, keyed_slice(ctx.config, CARD_SECTIONS),
-                     {"split": STAGE.version})
+                     {"split": STAGE.version}, face_size=ctx.config.probes.face_size, far_m=ctx.config.probes.far_m,
+                     sources=ctx.params.get("sources", {}), warnings=split_warnings(side))
     ctx.put_output("card.json", json.dumps(card, indent=1, sort_keys=True).encode())
     ctx.put_output("CARD.md", card_markdown(card).encode())
     img_per_house = Counter(r["house_id"] for r in image_rows)
@@ -158,12 +194,13 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="split",
-    version=2,
-    inputs=("ingest", "cameras", "render_camera", "probe_sampling", "filter", "sh_fit"),
-    config=("split", "build"),
+    version=3,
+    inputs=("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes", "filter",
+            "sh_fit"),
+    config=("split", "build", "probes"),
     unit="dataset",
     schema=SPLIT_FIELDS,
     plan=plan,
     run=run,
-    doc="train/val by house; consolidated dataset (Zarr + Parquet index) + dataset card",
+    doc="train/val by house; consolidated dataset (Zarr + Parquet index, probe cubemaps) + dataset card",
 )
