@@ -205,6 +205,22 @@ def preview(root: str = typer.Argument(..., help="build root"),
     typer.echo(path)
 
 
+@app.command()
+def export(root: str = typer.Argument(..., help="a build root or a dataset folder"),
+           fmt: str = typer.Option(..., "--format", help="exr-cube | exr-latlong | skylibs-cross"),
+           out_dir: Path = typer.Option(..., "--out", help="folder for the EXR files and export.json"),
+           split: Optional[str] = typer.Option(None, "--split", help="train | val (default: both)"),
+           limit: Optional[int] = typer.Option(None, "--limit", help="at most this many probes per split")) -> None:
+    """Write probes (light RGB + depth Z) and their camera images as EXR files third-party tools open."""
+    from svlight.export.dataset import export_dataset
+
+    try:
+        doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit, log=err.print)
+    except (FileNotFoundError, ValueError) as exc:
+        _fail(str(exc))
+    out.print(f"{len(doc['files'])} file(s) written to {out_dir}", highlight=False)
+
+
 def _train_config(config: Optional[Path]) -> Config:
     try:
         return load_config(config) if config else preset_config("paper")

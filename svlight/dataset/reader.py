@@ -7,6 +7,7 @@ Example::
     probes = ds.probes("train")                   # pyarrow Table, one row per probe
     row = probes.slice(0, 1).to_pylist()[0]
     sh = ds.probe_arrays("train", [row["index"]])["light_sh"]   # [1, 36, 3]
+    cube = ds.probe_cubes("train", [row["index"]])["light_cube"] # [1, 6, N, N, 3]
     img = ds.images("train", [row["image_index"]])               # [1, H, W, 3] float32 linear HDR
 """
 
@@ -21,7 +22,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import zarr
 
-from svlight.dataset.layout import PROBE_ARRAYS
+from svlight.dataset.layout import PROBE_ARRAYS, PROBE_CUBE_ARRAYS
 from svlight.pipeline.store import Store
 
 
@@ -68,6 +69,15 @@ class Dataset:
         g = self._group(split)
         idx = np.asarray(indices, dtype=np.int64)
         return {n: np.asarray(g[n].get_orthogonal_selection((idx,))) for n in (names or PROBE_ARRAYS)}
+
+    def probe_cubes(self, split: str, indices: Sequence[int]) -> dict[str, np.ndarray]:
+        """The probes' cubemaps: ``light_cube`` [n, 6, N, N, 3] and ``depth_cube`` [n, 6, N, N] (float32)."""
+        g = self._group(split)
+        missing = [n for n in PROBE_CUBE_ARRAYS if n not in g]
+        if missing:
+            raise FileNotFoundError(f"{self.store.path(self._p(split + '.zarr'))}: no probe cubemaps "
+                                    f"({', '.join(missing)}); rebuild the split stage with this svlight")
+        return self.probe_arrays(split, indices, tuple(PROBE_CUBE_ARRAYS))
 
     def shard_size(self, split: str, name: str = "images") -> int:
         return int(self._group(split)[name].shards[0])
