@@ -4,7 +4,7 @@ A house goes to val when its hash fraction is below ``val_fraction``. With two o
 the split keeps a floor of ``min_val_houses`` val houses (the lowest hash fractions are moved to
 val until it is met) and always leaves at least one train house, so a small build can still be
 evaluated. Only the floor can move a house between sides, and only while the hash rule alone gives
-too few val houses.
+too few val houses. A single house is always 'train' (and warned about).
 """
 
 from __future__ import annotations
@@ -27,9 +27,9 @@ def assign_split(house_id: str, salt: str, val_fraction: float) -> str:
 def assign_splits(house_ids: Iterable[str], salt: str, val_fraction: float, min_val_houses: int = 1) -> dict[str, str]:
     """house id -> 'train' | 'val' for a whole build: the hash rule plus the val floor (see module doc)."""
     ids = sorted(set(house_ids))
+    if len(ids) < 2:  # one house can only train; split_warnings says so
+        return {h: "train" for h in ids}
     side = {h: assign_split(h, salt, val_fraction) for h in ids}
-    if len(ids) < 2:
-        return side
     n_val = sum(s == "val" for s in side.values())
     floor = min(int(min_val_houses), len(ids) - 1)
     ranked = sorted(ids, key=lambda h: (house_fraction(h, salt), h))
