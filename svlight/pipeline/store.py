@@ -136,8 +136,10 @@ class Store:
                 shards = None
             chunks = tuple(max(c, 1) for c in chunks) if chunks else chunks
             shards = tuple(max(s, 1) for s in shards) if shards else None
+            # Named axes (unique per array, so xarray opens any unit group): <name>_item leads itemized arrays.
+            dims = tuple(f"{name}_item" if (i == 0 and itemized) else f"{name}_dim{i}" for i in range(arr.ndim))
             z = group.create_array(name, shape=arr.shape, dtype=arr.dtype, chunks=chunks or "auto",
-                                   shards=shards, fill_value=0)
+                                   shards=shards, fill_value=0, dimension_names=dims or None)
             if arr.size:
                 z[...] = arr
             sums[name] = array_checksum(arr)
