@@ -48,6 +48,11 @@ THIRD_PARTY = textwrap.dedent('''
                                     "GROUP BY split").fetchall())
     out["pandas_images"] = len(pd.read_parquet(d / "images.parquet"))
     out["houses"] = pq.read_table(d / "houses.parquet").to_pylist()
+    m = Path(sys.argv[2]) / "manifests"  # the build's own manifests are plain Parquet too
+    out["manifest_ok_probes"] = duckdb.sql(f"SELECT count(*) FROM read_parquet('{m}/render_probes/*.parquet', "
+                                           "union_by_name=true) WHERE status = 'ok'").fetchall()[0][0]
+    out["manifest_split_houses"] = sorted(pd.concat([pd.read_parquet(f) for f in (m / "split").glob("*.parquet")])
+                                          ["house_id"])
     out["splits"] = {}
     for split in ("train", "val"):
         ds = xr.open_zarr(d / f"{split}.zarr")
@@ -65,7 +70,7 @@ THIRD_PARTY = textwrap.dedent('''
 def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path: Path) -> None:
     ds_dir = Path(open_dataset(str(root)).store.path(open_dataset(str(root)).rel))
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    res = subprocess.run([sys.executable, "-c", THIRD_PARTY, str(ds_dir)], capture_output=True, text=True,
+    res = subprocess.run([sys.executable, "-c", THIRD_PARTY, str(ds_dir), str(root)], capture_output=True, text=True,
                          cwd=tmp_path, env=env, timeout=120)
     assert res.returncode == 0, res.stderr
     got = json.loads(res.stdout)
@@ -73,6 +78,8 @@ def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path
     counts = got["card_counts"]
     assert got["duckdb"] == {s: counts[f"{s}_probes"] for s in ("train", "val") if counts[f"{s}_probes"]}
     assert got["pandas_images"] == counts["train_images"] + counts["val_images"]
+    assert got["manifest_ok_probes"] >= counts["train_probes"] + counts["val_probes"]
+    assert got["manifest_split_houses"] == sorted(h["house_id"] for h in got["houses"])
     assert {"images.parquet", "probes.parquet", "houses.parquet", "<split>.zarr"} <= set(got["fields"])
     assert any(k.startswith("scenes/procedural") for k in got["licences"])
     for split, s in got["splits"].items():
