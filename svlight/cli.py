@@ -211,7 +211,7 @@ def export(root: str = typer.Argument(..., help="a build root or a dataset folde
            out_dir: Path = typer.Option(..., "--out", help="folder for the EXR files and export.json"),
            split: Optional[str] = typer.Option(None, "--split", help="train | val (default: both)"),
            limit: Optional[int] = typer.Option(None, "--limit", help="at most this many probes per split")) -> None:
-    """Write probes (light RGB + depth Z) and their camera images as EXR files third-party tools open."""
+    """Write probes (light RGB, depth Z) and their camera images as EXR files third-party tools open."""
     from svlight.export.dataset import export_dataset
 
     try:

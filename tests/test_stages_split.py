@@ -139,16 +139,18 @@ def test_export_writes_exr_files_that_hold_the_dataset_values(root: Path, tmp_pa
     index = {r["probe_id"]: r for r in ds.probes("val").to_pylist()}
     for e in probes:
         channels, header = read_exr(out / e["file"])
+        z = read_exr(out / e["depth_file"])[0]["Z"]
         cube = ds.probe_cubes("val", [index[e["probe_id"]]["index"]])
         light, depth = cube["light_cube"][0], cube["depth_cube"][0]
         if fmt == "exr-cube":
             assert np.array_equal(strip_to_cube(channels["RGB"]), light)
-            assert np.array_equal(strip_to_cube(channels["Z"]), depth)
+            assert np.array_equal(strip_to_cube(z), depth)
         elif fmt == "skylibs-cross":
             assert np.array_equal(cross_to_cube(channels["RGB"]), light)
+            assert np.array_equal(cross_to_cube(z), depth)
         else:
-            assert channels["RGB"].shape == (16, 32, 3)
-            assert set(np.unique(channels["Z"])) <= set(np.unique(depth))
+            assert channels["RGB"].shape == (16, 32, 3) and z.shape == (16, 32)
+            assert set(np.unique(z)) <= set(np.unique(depth))
         assert header["svlight_probe_id"] == e["probe_id"]
     for e in (e for e in doc["files"] if e["kind"] == "image"):
         img = ds.images("val", [next(r["index"] for r in ds.images_table("val").to_pylist()

@@ -3,7 +3,9 @@
 Layout under the output folder::
 
     export.json                         format, conventions, and one entry per file written
-    <split>/probes/<probe_id>.exr       light as R, G, B and depth (metres) as Z, in the format's layout
+    <split>/probes/<probe_id>.exr       light as R, G, B, in the format's layout
+    <split>/probes/<probe_id>_depth.exr depth in metres as channel Z, same layout (RGB-only readers
+                                        such as skylibs' keep working on the light files)
     <split>/images/<image_id>.exr       the camera image, HALF as stored
 """
 
@@ -56,7 +58,7 @@ def export_dataset(path: str, fmt: str, out_dir: str, split: str | None = None, 
     out = Path(out_dir)
     far = ds.card.get("conventions", {}).get("depth_no_hit_m")
     attrs = {"svlight_colour_space": COLOUR_SPACE, "svlight_frame": PROBE_FRAME, "svlight_layout": LAYOUTS[fmt],
-             "svlight_depth": f"channel Z: distance in metres from the probe; no hit = {far} m"}
+             "svlight_depth": f"<probe_id>_depth.exr, channel Z: distance in metres from the probe; no hit = {far} m"}
     entries: list[dict[str, Any]] = []
     for s in ([split] if split else list(SPLITS)):
         probes = ds.probes(s).sort_by("index").to_pylist()
@@ -70,11 +72,13 @@ def export_dataset(path: str, fmt: str, out_dir: str, split: str | None = None, 
             light, depth = cubes["light_cube"][0], cubes["depth_cube"][0]
             height = latlong_height or 2 * light.shape[1]
             rgb, z, envmap = probe_layout(fmt, light, depth, height)
-            rel = f"{s}/probes/{p['probe_id']}.exr"
-            write_exr(out / rel, rgb, z, envmap=envmap, attrs={**attrs, "svlight_probe_id": p["probe_id"],
-                                                               "svlight_image_id": p["image_id"]})
-            entries.append({"kind": "probe", "file": rel, "probe_id": p["probe_id"], "image_id": p["image_id"],
-                            "split": s, "u": p["u"], "v": p["v"], "position": p["position"]})
+            rel, rel_depth = f"{s}/probes/{p['probe_id']}.exr", f"{s}/probes/{p['probe_id']}_depth.exr"
+            ids = {"svlight_probe_id": p["probe_id"], "svlight_image_id": p["image_id"]}
+            write_exr(out / rel, rgb, envmap=envmap, attrs={**attrs, **ids})
+            write_exr(out / rel_depth, z, envmap=envmap, attrs={**attrs, **ids})
+            entries.append({"kind": "probe", "file": rel, "depth_file": rel_depth, "probe_id": p["probe_id"],
+                            "image_id": p["image_id"], "split": s, "u": p["u"], "v": p["v"],
+                            "position": p["position"]})
             if p["image_index"] not in written_images:
                 img = by_index[p["image_index"]]
                 rel_img = f"{s}/images/{img['image_id']}.exr"

@@ -1,4 +1,4 @@
-"""EXR files through the OpenEXR package: RGB (+ Z depth) images with string attributes."""
+"""EXR files through the OpenEXR package: RGB images or Z depth maps, with string attributes."""
 
 from __future__ import annotations
 
@@ -9,24 +9,20 @@ import numpy as np
 import OpenEXR
 
 
-def write_exr(path: str | Path, rgb: np.ndarray, depth: np.ndarray | None = None, envmap: str | None = None,
+def write_exr(path: str | Path, image: np.ndarray, envmap: str | None = None,
               attrs: dict[str, str] | None = None) -> None:
-    """Write ``rgb`` [H, W, 3] (float16 stays HALF, else FLOAT) and an optional ``depth`` [H, W] as channel Z.
+    """Write an RGB image [H, W, 3] as channels R, G, B, or a depth map [H, W] as channel Z.
 
-    ``envmap`` is "cube" or "latlong" to set OpenEXR's ``envmap`` header attribute; ``attrs``
-    are extra string attributes (svlight's conventions travel with the file).
+    float16 stays HALF, anything else is written as FLOAT. ``envmap`` is "cube" or "latlong"
+    to set OpenEXR's ``envmap`` header attribute; ``attrs`` are extra string attributes
+    (svlight's conventions travel with the file).
     """
-    rgb = np.asarray(rgb)
-    if rgb.ndim != 3 or rgb.shape[-1] != 3:
-        raise ValueError(f"{path}: expected an RGB image [H, W, 3], got {rgb.shape}")
-    if rgb.dtype != np.float16:
-        rgb = rgb.astype(np.float32)
-    channels: dict[str, Any] = {"RGB": np.ascontiguousarray(rgb)}
-    if depth is not None:
-        depth = np.asarray(depth, dtype=np.float32)
-        if depth.shape != rgb.shape[:2]:
-            raise ValueError(f"{path}: depth {depth.shape} does not match the image {rgb.shape[:2]}")
-        channels["Z"] = np.ascontiguousarray(depth)
+    image = np.asarray(image)
+    if not (image.ndim == 2 or (image.ndim == 3 and image.shape[-1] == 3)):
+        raise ValueError(f"{path}: expected an RGB image [H, W, 3] or a depth map [H, W], got {image.shape}")
+    if image.dtype != np.float16:
+        image = image.astype(np.float32)
+    channels: dict[str, Any] = {"RGB" if image.ndim == 3 else "Z": np.ascontiguousarray(image)}
     header: dict[str, Any] = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     if envmap is not None:
         header["envmap"] = {"cube": OpenEXR.ENVMAP_CUBE, "latlong": OpenEXR.ENVMAP_LATLONG}[envmap]
