@@ -58,6 +58,7 @@ THIRD_PARTY = textwrap.dedent('''
         ds = xr.open_zarr(d / f"{split}.zarr")
         z = zarr.open_group(str(d / f"{split}.zarr"), mode="r")
         same = all(np.array_equal(ds[v].values, z[v][...]) for v in ds.data_vars)  # no fill-value masking
+        out.setdefault("sh_coords", {})[split] = [list(ds[c].dims) + ds[c].values.tolist() for c in ("sh_l", "sh_m")]
         out["splits"][split] = {
             "attrs": dict(ds.attrs), "same_as_zarr": bool(same),
             "vars": {v: {"dims": list(ds[v].dims), "shape": list(ds[v].shape), "attrs": dict(ds[v].attrs)}
@@ -82,6 +83,9 @@ def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path
     assert got["manifest_split_houses"] == sorted(h["house_id"] for h in got["houses"])
     assert {"images.parquet", "probes.parquet", "houses.parquet", "<split>.zarr"} <= set(got["fields"])
     assert any(k.startswith("scenes/procedural") for k in got["licences"])
+    l = [l for l in range(6) for _ in range(2 * l + 1)]
+    m = [m for l in range(6) for m in range(-l, l + 1)]
+    assert got["sh_coords"] == {s: [["sh_coeff", *l], ["sh_coeff", *m]] for s in ("train", "val")}
     for split, s in got["splits"].items():
         assert s["same_as_zarr"], split
         a = s["attrs"]

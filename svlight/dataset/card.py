@@ -78,7 +78,7 @@ def licences(sources: dict[str, Any]) -> dict[str, str]:
 
 def make_card(name: str, counts: dict[str, Any], config: dict[str, Any], stage_versions: dict[str, int],
               face_size: int = 64, far_m: float = 20.0, sources: dict[str, Any] | None = None,
-              warnings: list[str] | None = None) -> dict[str, Any]:
+              warnings: list[str] | None = None, cubemaps: bool = True) -> dict[str, Any]:
     """A JSON-able card; no timestamps, so identical builds from the same code give identical cards."""
     sources = sources or {}
     return {
@@ -89,7 +89,7 @@ def make_card(name: str, counts: dict[str, Any], config: dict[str, Any], stage_v
         "conventions": {"colour_space": COLOUR_SPACE, "probe_frame": PROBE_FRAME, "world_frame": "metres, +Y up",
                         "cube_faces": face_table(), "sh_basis": SH_BASIS, "depth_no_hit_m": float(far_m),
                         "cube_face_size": int(face_size)},
-        "fields": field_dictionary(face_size, far_m),
+        "fields": field_dictionary(face_size, far_m, cubemaps),
         "sources": sources,
         "licences": licences(sources),
         "config": config,

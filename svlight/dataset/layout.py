@@ -70,6 +70,9 @@ PROBE_CUBE_ARRAYS = {
     "depth_cube": ("float32", 0),  # [6, N, N] distance in metres along each texel direction
 }
 
+# Coordinates along sh_coeff (the degree l and order m of each flat index k = l(l+1) + m), int8 [36].
+SH_COORDS = ("sh_l", "sh_m")
+
 # Zarr v3 dimension_names of every array (xarray reads them as dims; names differ where sizes may).
 DIMS = {
     "images": ("image", "row", "col", "channel"),
@@ -79,6 +82,8 @@ DIMS = {
     "shading": ("probe", "patch_row", "patch_col"),
     "light_cube": ("probe", "face", "face_row", "face_col", "channel"),
     "depth_cube": ("probe", "face", "face_row", "face_col"),
+    "sh_l": ("sh_coeff",),
+    "sh_m": ("sh_coeff",),
 }
 
 IMAGES_PER_SHARD = 16

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from svlight.dataset.layout import DIMS, PATCH_TARGET, SH_COEFFS
+from svlight.dataset.layout import DIMS, PATCH_TARGET, PROBE_CUBE_ARRAYS, SH_COEFFS
 from svlight.geometry.cubemap import FACE_NAMES, face_axes
 
 COLOUR_SPACE = "linear Rec.709 RGB (sRGB/Rec.709 primaries, D65 white, no transfer curve)"
@@ -84,9 +84,12 @@ def array_attrs(name: str, far_m: float, face_size: int) -> dict[str, Any]:
                    "note": "float16 as rendered; no tone mapping, no gamma; rows from the top"},
         "light_sh": {"long_name": "SH coefficients of the probe's light cubemap", "units": RADIANCE_UNITS,
                      "colour_space": COLOUR_SPACE, "sh_basis": SH_BASIS, "definition": LIGHT_SH_DEF,
-                     "frame": PROBE_FRAME},
+                     "frame": PROBE_FRAME, "coordinates": "sh_l sh_m"},
         "depth_sh": {"long_name": "SH coefficients of the probe's depth cubemap", "units": "m", "sh_basis": SH_BASIS,
-                     "definition": DEPTH_SH_DEF, "depth_far_m": float(far_m), "frame": PROBE_FRAME},
+                     "definition": DEPTH_SH_DEF, "depth_far_m": float(far_m), "frame": PROBE_FRAME,
+                     "coordinates": "sh_l sh_m"},
+        "sh_l": {"long_name": "SH degree l of each coefficient", "units": "1"},
+        "sh_m": {"long_name": "SH order m of each coefficient (k = l(l+1) + m)", "units": "1"},
         "albedo": {"long_name": f"mean albedo of the {PATCH_TARGET}x{PATCH_TARGET} cells of the local patch",
                    "units": "1 (reflectance)", "colour_space": COLOUR_SPACE,
                    "note": "patch = 150/341 of the width by 150/256 of the height, centred on the probe pixel; "
@@ -109,7 +112,7 @@ def array_attrs(name: str, far_m: float, face_size: int) -> dict[str, Any]:
     return attrs
 
 
-def field_dictionary(face_size: int, far_m: float) -> dict[str, dict[str, str]]:
+def field_dictionary(face_size: int, far_m: float, cubemaps: bool = True) -> dict[str, dict[str, str]]:
     """Every column of the Parquet tables and every Zarr array: type, shape and meaning, for the card."""
     n = face_size
     fields = {
@@ -143,9 +146,11 @@ def field_dictionary(face_size: int, far_m: float) -> dict[str, dict[str, str]]:
               "depth_sh": f"[N_probe, {SH_COEFFS}] float32",
               "albedo": f"[N_probe, {PATCH_TARGET}, {PATCH_TARGET}, 3] float32",
               "shading": f"[N_probe, {PATCH_TARGET}, {PATCH_TARGET}] float32",
-              "light_cube": f"[N_probe, 6, {n}, {n}, 3] float32", "depth_cube": f"[N_probe, 6, {n}, {n}] float32"}
+              "light_cube": f"[N_probe, 6, {n}, {n}, 3] float32", "depth_cube": f"[N_probe, 6, {n}, {n}] float32",
+              "sh_l": f"[{SH_COEFFS}] int8", "sh_m": f"[{SH_COEFFS}] int8"}
+    names = [k for k in DIMS if cubemaps or k not in PROBE_CUBE_ARRAYS]
     fields["<split>.zarr"] = {
         name: f"{shapes[name]} dims {'/'.join(DIMS[name])}: {a['long_name']}; units {a['units']}"
-        for name, a in ((k, array_attrs(k, far_m, face_size)) for k in DIMS)
+        for name, a in ((k, array_attrs(k, far_m, face_size)) for k in names)
     }
     return fields

@@ -9,7 +9,8 @@ import numpy as np
 import zarr
 
 from svlight.dataset.layout import (CUBES_PER_SHARD, DIMS, IMAGES_PER_SHARD, PROBE_ARRAYS, PROBE_CUBE_ARRAYS,
-                                    PROBES_PER_SHARD)
+                                    PROBES_PER_SHARD, SH_COEFFS, SH_COORDS)
+from svlight.sh.basis import degree_of, order_of
 from svlight.pipeline.keys import KEY_LENGTH
 from svlight.pipeline.store import Store
 
@@ -48,12 +49,19 @@ class SplitWriter:
                 name, shape=(n, *shape), dtype=dtype, chunks=(1, *shape),
                 shards=(max(1, min(per_shard, n)), *shape), fill_value=0, dimension_names=DIMS[name],
                 attributes=(array_attrs or {}).get(name))
+        for name in SH_COORDS:  # light_sh / depth_sh name them in their "coordinates" attribute
+            self.arrays[name] = self.group.create_array(
+                name, shape=(SH_COEFFS,), dtype="int8", chunks=(SH_COEFFS,), fill_value=0,
+                dimension_names=DIMS[name], attributes=(array_attrs or {}).get(name))
         self._next = {k: 0 for k in self.arrays}
         self._hash = {}
         for k, a in self.arrays.items():
             hsh = hashlib.sha256()
             hsh.update(f"{np.dtype(a.dtype).str}|{tuple(a.shape)}|".encode())
             self._hash[k] = hsh
+        k = np.arange(SH_COEFFS)
+        self.append("sh_l", degree_of(k))
+        self.append("sh_m", order_of(k))
 
     def append(self, name: str, block: np.ndarray) -> None:
         """Write the next ``len(block)`` items of one array (blocks of a shard's size write fastest)."""

@@ -143,6 +143,8 @@ class SplitConfig:
     min_val_houses: int = opt(1, range=(0, 1_000_000),
                               doc="with >= 2 houses, move the lowest-hash houses to val until it has this many "
                                   "(one train house always stays); 0 = the hash rule alone")
+    cubemaps: bool = opt(True, doc="store the probes' light and depth cubemaps beside their SH "
+                                   "(about 1.5 MiB per image at 4 probes of 64x64 faces, as much as the image)")
 
 
 @dataclass

@@ -97,12 +97,23 @@ def intrinsics(width: int, height: int, fov_deg: float) -> dict[str, float]:
     return {"fx_px": float(f), "fy_px": float(f), "cx_px": width / 2.0, "cy_px": height / 2.0}
 
 
+def _probe_cubes(ctx: UnitContext, p: dict, cache: dict[str, dict[str, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """One probe's (light [6, n, n, 3], depth [6, n, n]) cubemaps from its render_probes unit."""
+    if p["cube_key"] not in cache:
+        cache[p["cube_key"]] = ctx.read_arrays("render_probes", p["cube_key"], ["light", "depth"])
+    light, depth = cache[p["cube_key"]]["light"][p["cube_index"]], cache[p["cube_key"]]["depth"][p["cube_index"]]
+    if light.shape[:3] != (6, n, n):
+        raise ValueError(f"probe {p['probe_id']}: cubemap {light.shape} is not 6 faces of {n}x{n}")
+    return light, depth
+
+
 def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_image: dict[str, list[dict]],
                  image_rows: list[dict], probe_rows: list[dict]) -> dict[str, str]:
     n_probes = sum(len(probes_by_image[i["image_id"]]) for i in images)
     h, w = (images[0]["height"], images[0]["width"]) if images else (1, 1)
-    n, far = ctx.config.probes.face_size, ctx.config.probes.far_m
-    writer = SplitWriter(ctx.store, ctx.output_dir(), split, len(images), (h, w), n_probes, face_size=n,
+    n, far, with_cubes = ctx.config.probes.face_size, ctx.config.probes.far_m, ctx.config.split.cubemaps
+    writer = SplitWriter(ctx.store, ctx.output_dir(), split, len(images), (h, w), n_probes,
+                         face_size=n if with_cubes else None,
                          group_attrs=group_attrs(split, n, far, (h, w)),
                          array_attrs={k: array_attrs(k, far, n) for k in DIMS})
     sh_cache: dict[str, dict[str, np.ndarray]] = {}
@@ -123,14 +134,10 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
                                **intrinsics(w, h, img["fov_deg"]), "camera_to_world": camera_to_world(img)})
             cube_cache: dict[str, dict[str, np.ndarray]] = {}  # one render_probes unit per image
             for p in probes_by_image[img["image_id"]]:
-                if p["cube_key"] not in cube_cache:
-                    cube_cache[p["cube_key"]] = ctx.read_arrays("render_probes", p["cube_key"], ["light", "depth"])
-                cube = cube_cache[p["cube_key"]]
-                light_cube, depth_cube = cube["light"][p["cube_index"]], cube["depth"][p["cube_index"]]
-                if light_cube.shape[:2] != (6, n):
-                    raise ValueError(f"probe {p['probe_id']}: cubemap {light_cube.shape} is not 6 faces of {n}")
-                cubes["light_cube"].append(light_cube)
-                cubes["depth_cube"].append(depth_cube)
+                if with_cubes:
+                    light_cube, depth_cube = _probe_cubes(ctx, p, cube_cache, n)
+                    cubes["light_cube"].append(light_cube)
+                    cubes["depth_cube"].append(depth_cube)
                 if p["sh_key"] not in sh_cache:
                     sh_cache[p["sh_key"]] = ctx.read_arrays("sh_fit", p["sh_key"], ["light_sh", "depth_sh"])
                 sh = sh_cache[p["sh_key"]]
@@ -182,7 +189,8 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
                        f"{s}_probes": n_prb.get(s, 0)})
     card = make_card(ctx.config.build.name, counts, keyed_slice(ctx.config, CARD_SECTIONS),
                      {"split": STAGE.version}, face_size=ctx.config.probes.face_size, far_m=ctx.config.probes.far_m,
-                     sources=ctx.params.get("sources", {}), warnings=split_warnings(side))
+                     sources=ctx.params.get("sources", {}), warnings=split_warnings(side),
+                     cubemaps=ctx.config.split.cubemaps)
     ctx.put_output("card.json", json.dumps(card, indent=1, sort_keys=True).encode())
     ctx.put_output("CARD.md", card_markdown(card).encode())
     img_per_house = Counter(r["house_id"] for r in image_rows)

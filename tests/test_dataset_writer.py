@@ -1,0 +1,54 @@
+"""SplitWriter: named dimensions, attributes, optional cubemaps, streamed checksums equal the stored arrays'."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import zarr
+
+from svlight.dataset.layout import DIMS, PROBE_ARRAYS, PROBE_CUBE_ARRAYS
+from svlight.dataset.reader import Dataset
+from svlight.dataset.writer import SplitWriter
+from svlight.pipeline.keys import KEY_LENGTH, array_checksum
+from svlight.pipeline.store import Store
+
+
+def _fill(writer: SplitWriter, rng: np.random.Generator) -> None:
+    for name, arr in writer.arrays.items():
+        if name in ("sh_l", "sh_m"):
+            continue
+        data = rng.random(arr.shape)
+        for b in range(0, arr.shape[0], 3):  # blocks that do not line up with shards
+            writer.append(name, data[b : b + 3])
+
+
+def test_writer_names_every_dimension_and_checksums_what_it_stored(tmp_path) -> None:
+    store = Store(str(tmp_path))
+    w = SplitWriter(store, "ds", "train", 5, (6, 8), 7, face_size=4, group_attrs={"split": "train"},
+                    array_attrs={"light_cube": {"units": "radiance"}})
+    _fill(w, np.random.default_rng(0))
+    sums = w.checksums()
+    g = zarr.open_group(store.zarr_store("ds/train.zarr", read_only=True), mode="r")
+    assert g.attrs["split"] == "train" and g["light_cube"].attrs["units"] == "radiance"
+    for name in (*PROBE_ARRAYS, *PROBE_CUBE_ARRAYS, "images", "sh_l", "sh_m"):
+        assert tuple(g[name].metadata.dimension_names) == DIMS[name]
+        assert sums[f"zarr:ds/train.zarr:{name}"] == array_checksum(g[name][...])[:KEY_LENGTH]
+    assert g["light_cube"].shape == (7, 6, 4, 4, 3) and g["depth_cube"].shape == (7, 6, 4, 4)
+    assert g["sh_l"][...].tolist()[:4] == [0, 1, 1, 1] and g["sh_m"][...].tolist()[:4] == [0, -1, 0, 1]
+
+
+def test_without_cubemaps_the_reader_says_so(tmp_path) -> None:
+    store = Store(str(tmp_path))
+    w = SplitWriter(store, "", "val", 2, (4, 4), 3)
+    _fill(w, np.random.default_rng(1))
+    w.checksums()
+    assert not any(n in zarr.open_group(str(tmp_path / "val.zarr"), mode="r") for n in PROBE_CUBE_ARRAYS)
+    with pytest.raises(FileNotFoundError, match="no probe cubemaps"):
+        Dataset(store, "").probe_cubes("val", [0])
+
+
+def test_an_unfinished_split_has_no_checksums(tmp_path) -> None:
+    w = SplitWriter(Store(str(tmp_path)), "", "train", 2, (4, 4), 1)
+    w.append("images", np.zeros((1, 4, 4, 3)))
+    with pytest.raises(ValueError, match="images: 1 of 2 items written"):
+        w.checksums()
