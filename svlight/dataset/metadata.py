@@ -26,7 +26,8 @@ LIGHT_SH_DEF = "c_k = sum over cubemap texels of L(w) Y_k(w) dw (exact texel sol
 DEPTH_SH_DEF = "c_k = sum over cubemap texels of D(w) Y_k(w) dw, D = distance in metres (no-hit texels take the far value)"
 PIXELS = ("(u, v) pixels from the top-left corner, u right, v down; pixel (i, j) has its centre at "
           "(i + 0.5, j + 0.5); u_norm = (u + 0.5) / width, v_norm = (v + 0.5) / height")
-TEXELS = "texel (row i, col j) of an N x N face has its centre at ((j + 0.5) / N, (i + 0.5) / N) of the face, rows grow downwards"
+TEXELS = ("texel (row i, col j) of an N x N face has its centre at ((j + 0.5) / N, (i + 0.5) / N) of the face, "
+          "rows grow downwards")
 LICENCES = {
     "hdri": "outdoor panoramas from Poly Haven are CC0 1.0 (public domain); user panoramas keep their own licence",
     "sunsky": "Mitsuba 3's analytic sunsky emitter: generated, no licence attaches",
@@ -136,7 +137,8 @@ def field_dictionary(face_size: int, far_m: float, cubemaps: bool = True) -> dic
             "quadrant": "int8: 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right",
             "u": "int32: pixel column from the left", "v": "int32: pixel row from the top",
             "u_norm": "float32: (u + 0.5) / width", "v_norm": "float32: (v + 0.5) / height",
-            "position": "list<float32>[3]: probe position, world metres", "normal": "list<float32>[3]: surface normal at the hit, world",
+            "position": "list<float32>[3]: probe position, world metres",
+            "normal": "list<float32>[3]: surface normal at the hit, world",
             "mean_intensity": "float32: solid-angle mean of the light cubemap's RGB mean",
             "light_residual": "float32: relative L2 error of the degree-5 SH fit of the light cubemap",
             "depth_residual": "float32: same for the depth cubemap",

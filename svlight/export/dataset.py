@@ -32,7 +32,8 @@ LAYOUTS = {
 }
 
 
-def probe_layout(fmt: str, light: np.ndarray, depth: np.ndarray, latlong_height: int) -> tuple[np.ndarray, np.ndarray, str | None]:
+def probe_layout(fmt: str, light: np.ndarray, depth: np.ndarray,
+                 latlong_height: int) -> tuple[np.ndarray, np.ndarray, str | None]:
     """(rgb, depth, envmap attribute) of one probe's cubemaps in the given format."""
     if fmt == "exr-cube":
         return cube_to_strip(light), cube_to_strip(depth), "cube"

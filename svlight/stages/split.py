@@ -97,7 +97,8 @@ def intrinsics(width: int, height: int, fov_deg: float) -> dict[str, float]:
     return {"fx_px": float(f), "fy_px": float(f), "cx_px": width / 2.0, "cy_px": height / 2.0}
 
 
-def _probe_cubes(ctx: UnitContext, p: dict, cache: dict[str, dict[str, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:
+def _probe_cubes(ctx: UnitContext, p: dict, cache: dict[str, dict[str, np.ndarray]],
+                 n: int) -> tuple[np.ndarray, np.ndarray]:
     """One probe's (light [6, n, n, 3], depth [6, n, n]) cubemaps from its render_probes unit."""
     if p["cube_key"] not in cache:
         cache[p["cube_key"]] = ctx.read_arrays("render_probes", p["cube_key"], ["light", "depth"])
