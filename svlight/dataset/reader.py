@@ -60,6 +60,10 @@ class Dataset:
     def _group(self, split: str) -> zarr.Group:
         return zarr.open_group(self.store.zarr_store(self._p(f"{split}.zarr"), read_only=True), mode="r")
 
+    def group(self, split: str) -> zarr.Group:
+        """The split's Zarr group, read-only (open once and slice it when reading many items)."""
+        return self._group(split)
+
     def images(self, split: str, indices: Sequence[int]) -> np.ndarray:
         arr = self._group(split)["images"]
         return np.stack([np.asarray(arr[int(i)], np.float32) for i in indices]) if len(indices) else \

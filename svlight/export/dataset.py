@@ -12,6 +12,7 @@ Layout under the output folder::
 from __future__ import annotations
 
 import json
+from collections import defaultdict
 from pathlib import Path
 from typing import Any, Callable
 
@@ -65,12 +66,25 @@ def export_dataset(path: str, fmt: str, out_dir: str, split: str | None = None, 
         probes = ds.probes(s).sort_by("index").to_pylist()
         if limit is not None:
             probes = probes[:limit]
-        images = ds.images_table(s).to_pylist()
-        by_index = {r["index"]: r for r in images}
+        if not probes:
+            log(f"{s}: no probes")
+            continue
+        ds.probe_cubes(s, [probes[0]["index"]])  # a clear error when the dataset has no cubemaps
+        group = ds.group(s)
+        by_index = {r["index"]: r for r in ds.images_table(s).to_pylist()}
         written_images: set[int] = set()
+        per_image: dict[int, list[int]] = defaultdict(list)
         for p in probes:
-            cubes = ds.probe_cubes(s, [p["index"]])
-            light, depth = cubes["light_cube"][0], cubes["depth_cube"][0]
+            per_image[p["image_index"]].append(p["index"])
+        cubes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        for p in probes:
+            if p["index"] not in cubes:  # read the probes of one image together (they sit side by side)
+                batch = per_image[p["image_index"]]
+                idx = (np.asarray(batch, np.int64),)
+                light_b = group["light_cube"].get_orthogonal_selection(idx)
+                depth_b = group["depth_cube"].get_orthogonal_selection(idx)
+                cubes = {i: (light_b[k], depth_b[k]) for k, i in enumerate(batch)}
+            light, depth = cubes[p["index"]]
             height = latlong_height or 2 * light.shape[1]
             rgb, z, envmap = probe_layout(fmt, light, depth, height)
             rel, rel_depth = f"{s}/probes/{p['probe_id']}.exr", f"{s}/probes/{p['probe_id']}_depth.exr"
@@ -83,7 +97,7 @@ def export_dataset(path: str, fmt: str, out_dir: str, split: str | None = None, 
             if p["image_index"] not in written_images:
                 img = by_index[p["image_index"]]
                 rel_img = f"{s}/images/{img['image_id']}.exr"
-                write_exr(out / rel_img, ds.images(s, [img["index"]])[0].astype(np.float16),
+                write_exr(out / rel_img, np.asarray(group["images"][int(img["index"])]),
                           attrs={"svlight_colour_space": COLOUR_SPACE, "svlight_image_id": img["image_id"],
                                  "svlight_fov_deg_horizontal": f"{img['fov_deg']:.6g}"})
                 entries.append({"kind": "image", "file": rel_img, "image_id": img["image_id"], "split": s,

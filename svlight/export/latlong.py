@@ -9,6 +9,8 @@ quarter column x = (W - 1) / 4 along +X. Directions are in the probe frame.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from svlight.geometry.cubemap import face_axes
@@ -25,6 +27,20 @@ def latlong_directions(height: int, width: int | None = None) -> np.ndarray:
     return np.stack([np.sin(lo) * np.cos(la), np.sin(la), np.cos(lo) * np.cos(la)], axis=-1)
 
 
+def _lookup(n: int, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(face, row, col) of directions ``[D, 3]`` on a cubemap of N x N faces, continuous texel coordinates."""
+    axes = np.stack([np.stack(face_axes(f)) for f in range(6)])  # [6, 3 (fwd, right, down), 3]
+    major = np.abs(dirs).argmax(axis=1)
+    face = 2 * major + (dirs[np.arange(len(dirs)), major] < 0)  # +X=0, -X=1, +Y=2, ...
+    fwd, right, down = axes[face, 0], axes[face, 1], axes[face, 2]
+    depth = np.sum(dirs * fwd, axis=1)
+    a = np.sum(dirs * right, axis=1) / depth  # [-1, 1] across the face
+    b = np.sum(dirs * down, axis=1) / depth
+    col = np.clip((a + 1.0) / 2.0 * n - 0.5, 0.0, n - 1.0)
+    row = np.clip((b + 1.0) / 2.0 * n - 0.5, 0.0, n - 1.0)
+    return face, row, col
+
+
 def sample_cube(cube: np.ndarray, dirs: np.ndarray, linear: bool = True) -> np.ndarray:
     """Values of a cubemap ``[6, N, N, ...]`` at directions ``[..., 3]``.
 
@@ -33,31 +49,31 @@ def sample_cube(cube: np.ndarray, dirs: np.ndarray, linear: bool = True) -> np.n
     near wall with the far value would invent distances).
     """
     cube = np.asarray(cube)
+    face, row, col = _lookup(cube.shape[1], np.asarray(dirs, np.float64).reshape(-1, 3))
+    return _gather(cube, face, row, col, linear).reshape(*np.shape(dirs)[:-1], *cube.shape[3:])
+
+
+def _gather(cube: np.ndarray, face: np.ndarray, row: np.ndarray, col: np.ndarray, linear: bool) -> np.ndarray:
     n = cube.shape[1]
-    d = np.asarray(dirs, np.float64).reshape(-1, 3)
-    axes = np.stack([np.stack(face_axes(f)) for f in range(6)])  # [6, 3 (fwd, right, down), 3]
-    major = np.abs(d).argmax(axis=1)
-    face = 2 * major + (d[np.arange(len(d)), major] < 0)  # +X=0, -X=1, +Y=2, ...
-    fwd, right, down = axes[face, 0], axes[face, 1], axes[face, 2]
-    depth = np.sum(d * fwd, axis=1)
-    a = np.sum(d * right, axis=1) / depth  # [-1, 1] across the face
-    b = np.sum(d * down, axis=1) / depth
-    col = np.clip((a + 1.0) / 2.0 * n - 0.5, 0.0, n - 1.0)
-    row = np.clip((b + 1.0) / 2.0 * n - 0.5, 0.0, n - 1.0)
     if not linear:
-        out = cube[face, np.rint(row).astype(np.int64), np.rint(col).astype(np.int64)]
-        return out.reshape(*np.shape(dirs)[:-1], *cube.shape[3:])
+        return cube[face, np.rint(row).astype(np.int64), np.rint(col).astype(np.int64)]
     r0, c0 = np.floor(row).astype(np.int64), np.floor(col).astype(np.int64)
     r1, c1 = np.minimum(r0 + 1, n - 1), np.minimum(c0 + 1, n - 1)
-    fr, fc = row - r0, col - c0
     extra = (slice(None),) + (None,) * (cube.ndim - 3)
-    fr, fc = fr[extra], fc[extra]
+    fr, fc = (row - r0)[extra], (col - c0)[extra]
     c = cube.astype(np.float64)
-    out = ((1 - fr) * ((1 - fc) * c[face, r0, c0] + fc * c[face, r0, c1])
-           + fr * ((1 - fc) * c[face, r1, c0] + fc * c[face, r1, c1]))
-    return out.reshape(*np.shape(dirs)[:-1], *cube.shape[3:])
+    return ((1 - fr) * ((1 - fc) * c[face, r0, c0] + fc * c[face, r0, c1])
+            + fr * ((1 - fc) * c[face, r1, c0] + fc * c[face, r1, c1]))
+
+
+@lru_cache(maxsize=8)
+def _latlong_lookup(n: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return _lookup(n, latlong_directions(height).reshape(-1, 3))  # the same grid for every probe of a dataset
 
 
 def cube_to_latlong(cube: np.ndarray, height: int, linear: bool = True) -> np.ndarray:
     """OpenEXR latlong ``[height, 2 height, ...]`` (float32) of a cubemap ``[6, N, N, ...]``."""
-    return sample_cube(cube, latlong_directions(height), linear=linear).astype(np.float32)
+    cube = np.asarray(cube)
+    face, row, col = _latlong_lookup(cube.shape[1], height)
+    out = _gather(cube, face, row, col, linear)
+    return out.reshape(height, 2 * height, *cube.shape[3:]).astype(np.float32)
