@@ -68,6 +68,10 @@ THIRD_PARTY = textwrap.dedent('''
 ''')
 
 
+def v_attrs(split_doc: dict, name: str) -> dict:
+    return split_doc["vars"][name]["attrs"]
+
+
 def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path: Path) -> None:
     ds_dir = Path(open_dataset(str(root)).store.path(open_dataset(str(root)).rel))
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
@@ -94,6 +98,7 @@ def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path
         assert a["cube_face_orientation"][0] == "+X: looks +X, right +Z, down -Y"
         assert "Condon-Shortley" in a["sh_basis"] and a["sh_index"] == "k = l(l+1) + m" and a["sh_lmax"] == 5
         assert a["depth_far_m"] == 20.0 and "z = backward" in a["probe_frame"] and a["cube_face_size"] == 8
+        assert "horizontal field of view" in a["camera_model"] and "fx_px" in v_attrs(s, "images")["camera_model"]
         v = s["vars"]
         assert v["images"]["dims"] == ["image", "row", "col", "channel"] and v["images"]["shape"][1:] == [48, 64, 3]
         assert v["light_sh"]["dims"] == ["probe", "sh_coeff", "channel"] and v["light_sh"]["shape"][1] == 36

@@ -26,6 +26,9 @@ LIGHT_SH_DEF = "c_k = sum over cubemap texels of L(w) Y_k(w) dw (exact texel sol
 DEPTH_SH_DEF = "c_k = sum over cubemap texels of D(w) Y_k(w) dw, D = distance in metres (no-hit texels take the far value)"
 PIXELS = ("(u, v) pixels from the top-left corner, u right, v down; pixel (i, j) has its centre at "
           "(i + 0.5, j + 0.5); u_norm = (u + 0.5) / width, v_norm = (v + 0.5) / height")
+CAMERA_MODEL = ("pinhole, square pixels, principal point at the image centre; the horizontal field of view is "
+                "per image (images.parquet fov_deg), with fx_px = fy_px = (width / 2) / tan(fov / 2), cx_px = width / 2, "
+                "cy_px = height / 2 in pixel coordinates whose edges sit at integers")
 TEXELS = ("texel (row i, col j) of an N x N face has its centre at ((j + 0.5) / N, (i + 0.5) / N) of the face, "
           "rows grow downwards")
 LICENCES = {
@@ -64,6 +67,7 @@ def group_attrs(split: str, face_size: int, far_m: float, image_hw: tuple[int, i
         "world_frame": WORLD_FRAME,
         "probe_frame": PROBE_FRAME,
         "pixel_coordinates": PIXELS,
+        "camera_model": CAMERA_MODEL,
         "image_height": int(image_hw[0]),
         "image_width": int(image_hw[1]),
         "cube_face_size": int(face_size),
@@ -81,7 +85,7 @@ def array_attrs(name: str, far_m: float, face_size: int) -> dict[str, Any]:
     """Attributes of one array: long name, units, and its own conventions."""
     table: dict[str, dict[str, Any]] = {
         "images": {"long_name": "camera image, HDR", "units": RADIANCE_UNITS, "colour_space": COLOUR_SPACE,
-                   "pixel_coordinates": PIXELS,
+                   "pixel_coordinates": PIXELS, "camera_model": CAMERA_MODEL,
                    "note": "float16 as rendered; no tone mapping, no gamma; rows from the top"},
         "light_sh": {"long_name": "SH coefficients of the probe's light cubemap", "units": RADIANCE_UNITS,
                      "colour_space": COLOUR_SPACE, "sh_basis": SH_BASIS, "definition": LIGHT_SH_DEF,
