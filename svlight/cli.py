@@ -215,8 +215,9 @@ def export(root: str = typer.Argument(..., help="a build root or a dataset folde
     from svlight.export.dataset import export_dataset
 
     try:
-        doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit, log=err.print)
-    except (FileNotFoundError, ValueError) as exc:
+        doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit,
+                             log=lambda line: err.print(line, markup=False, highlight=False))
+    except (OSError, ValueError) as exc:  # no dataset, an unwritable --out, a bad option value
         _fail(str(exc))
     out.print(f"{len(doc['files'])} file(s) written to {out_dir}", highlight=False)
 
