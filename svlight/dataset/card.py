@@ -34,8 +34,14 @@ def package_versions() -> dict[str, str]:
 def code_version() -> dict[str, Any]:
     """svlight's version and, when it runs from a git checkout, the commit and whether files were modified."""
     here = os.path.dirname(os.path.abspath(__file__))
+    package_root = os.path.dirname(os.path.dirname(here))  # the checkout holding svlight/, if any
     out: dict[str, Any] = {"svlight": package_versions()["svlight"], "git_commit": None, "git_modified": None}
     try:
+        top = subprocess.run(["git", "-C", here, "rev-parse", "--show-toplevel"], capture_output=True, text=True,
+                             timeout=10)
+        # Only svlight's own checkout: an installed copy inside some other repository must not take its commit.
+        if top.returncode != 0 or os.path.realpath(top.stdout.strip()) != os.path.realpath(package_root):
+            return out
         commit = subprocess.run(["git", "-C", here, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
         if commit.returncode == 0:
             out["git_commit"] = commit.stdout.strip()
