@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import logging
 import posixpath
 
 import numpy as np
@@ -14,6 +15,8 @@ import pyarrow.parquet as pq
 from svlight.pipeline.keys import sha256_hex
 from svlight.pipeline.store import TMP_MARK, Store
 from svlight.schemas.plan import PLAN_SCHEMA
+
+_log = logging.getLogger(__name__)
 
 PART_PREFIX = "part-"
 COMPACTED_PREFIX = "compacted-"
@@ -45,12 +48,53 @@ def _manifest_files(store: Store, stage: str) -> tuple[list[str], list[str]]:
     return parts, compacted
 
 
-def _read_files(store: Store, stage: str, names: list[str], columns: list[str] | None = None) -> pa.Table | None:
+Damaged = list  # collects "ROOT-relative path: reason" of manifest files that could not be read
+
+
+def _report_damaged(rel: str, exc: BaseException, damaged: Damaged | None) -> None:
+    reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+    line = f"{rel}: {type(exc).__name__}: {reason}"
+    if damaged is not None:
+        damaged.append(line)
+    else:
+        _log.warning("damaged manifest file skipped (its units count as missing; "
+                     "svlight verify ROOT --repair quarantines it): %s", line)
+
+
+def _read_files(store: Store, stage: str, names: list[str], columns: list[str] | None = None,
+                damaged: Damaged | None = None) -> pa.Table | None:
+    """The rows of these manifest files; a file that cannot be read is reported and skipped."""
     if not names:
         return None
-    paths = [store.path(f"{manifest_dir(stage)}/{n}") for n in names]
-    ds = pads.dataset(paths, filesystem=store.fs, format="parquet")
-    return ds.to_table(columns=columns)
+    rels = [f"{manifest_dir(stage)}/{n}" for n in names]
+    try:
+        ds = pads.dataset([store.path(r) for r in rels], filesystem=store.fs, format="parquet")
+        return ds.to_table(columns=columns)
+    except (pa.ArrowException, OSError, ValueError):
+        pass  # some file is damaged: read them one by one to find it and keep the others
+    tables = []
+    for rel in rels:
+        try:
+            t = pq.read_table(store.path(rel), filesystem=store.fs, columns=columns)
+        except FileNotFoundError:
+            continue  # removed since it was listed (a concurrent compact): its rows are elsewhere
+        except (pa.ArrowException, OSError, ValueError) as exc:
+            _report_damaged(rel, exc, damaged)
+            continue
+        tables.append(t)
+    if not tables:
+        return None
+    try:
+        return pa.concat_tables(tables, promote_options="permissive")
+    except pa.ArrowException:  # a file with foreign columns: keep the files that match the first
+        first = tables[0].schema
+        keep = []
+        for rel, t in zip(rels, tables):
+            if t.schema.equals(first):
+                keep.append(t)
+            else:
+                _report_damaged(rel, ValueError("columns differ from the stage's other manifest files"), damaged)
+        return pa.concat_tables(keep)
 
 
 def _latest_per_unit(table: pa.Table) -> pa.Table:
@@ -73,11 +117,16 @@ def _latest_per_unit(table: pa.Table) -> pa.Table:
     return table.take(np.sort(first.to_numpy()))
 
 
-def read_stage(store: Store, stage: str, columns: list[str] | None = None) -> pa.Table | None:
-    """All committed rows of a stage (parts and compacted files), the latest commit per unit."""
+def read_stage(store: Store, stage: str, columns: list[str] | None = None,
+               damaged: Damaged | None = None) -> pa.Table | None:
+    """All committed rows of a stage (parts and compacted files), the latest commit per unit.
+
+    A manifest file that cannot be read is skipped (its units count as missing) and named in
+    ``damaged`` when given, else in a logged warning.
+    """
     parts, compacted = _manifest_files(store, stage)
     cols = None if columns is None else sorted(set(columns) | {"unit_key", "item_id", "committed_at"})
-    table = _read_files(store, stage, compacted + parts, cols)
+    table = _read_files(store, stage, compacted + parts, cols, damaged)
     if table is None:
         return None
     table = _latest_per_unit(table)
@@ -86,7 +135,11 @@ def read_stage(store: Store, stage: str, columns: list[str] | None = None) -> pa
 
 def unit_statuses(store: Store, stage: str) -> dict[str, str]:
     """unit key → unit status: failed if any row failed, else ok if any row is ok, else rejected."""
-    table = read_stage(store, stage, ["unit_key", "status"])
+    return statuses_of(read_stage(store, stage, ["unit_key", "status"]))
+
+
+def statuses_of(table: pa.Table | None) -> dict[str, str]:
+    """unit key → unit status of a table with ``unit_key`` and ``status`` columns."""
     out: dict[str, str] = {}
     if table is None:
         return out
@@ -117,17 +170,24 @@ def compact(store: Store, stage: str, parts_only: bool = False) -> int:
     latest commit per unit, so a crash at any point loses nothing.
     """
     parts, compacted = _manifest_files(store, stage)
+    damaged: Damaged = []
     if parts_only:
         if not parts:
             return 0
-        table = _latest_per_unit(_read_files(store, stage, parts))
+        table = _read_files(store, stage, parts, damaged=damaged)
+        table = None if table is None else _latest_per_unit(table)
         merged = parts
     else:
         if not parts and len(compacted) <= 1:
             return 0
-        table = read_stage(store, stage)
+        table = read_stage(store, stage, damaged=damaged)
         merged = parts + compacted
-    assert table is not None
+    for line in damaged:  # never merged, never removed: left for verify --repair to quarantine
+        _log.warning("damaged manifest file not compacted: %s", line)
+    bad = {posixpath.basename(line.split(": ", 1)[0]) for line in damaged}
+    merged = [n for n in merged if n not in bad]
+    if table is None or not merged:
+        return 0
     table = table.sort_by([("unit_key", "ascending"), ("item_id", "ascending")])
     data = table_to_bytes(table)
     name = f"{COMPACTED_PREFIX}{sha256_hex(data)[:16]}.parquet"
@@ -137,7 +197,7 @@ def compact(store: Store, stage: str, parts_only: bool = False) -> int:
             store.rm(f"{manifest_dir(stage)}/{n}")
     del table, data
     pa.default_memory_pool().release_unused()  # hand the merge's buffers back, or RSS keeps the peak
-    return len(parts)
+    return len([n for n in parts if n in merged])
 
 
 # -- plans --------------------------------------------------------------------------
@@ -151,11 +211,17 @@ def write_plan(store: Store, stage: str, keys: list[str], unit_ids: list[str]) -
 
 
 def read_plan(store: Store, stage: str) -> pa.Table | None:
+    """The unit keys the last build planned for a stage; None when absent or unreadable (warned)."""
     rel = plan_rel(stage)
     if not store.exists(rel):
         return None
-    return pq.read_table(store.path(rel), filesystem=store.fs)
+    try:
+        return pq.read_table(store.path(rel), filesystem=store.fs)
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        _log.warning("unreadable plan %s skipped (the next build rewrites it): %s", rel,
+                     " ".join(str(exc).split())[:200])
+        return None
 
 
 def stage_names_on_disk(store: Store) -> list[str]:
-    return [posixpath.basename(n) for n in store.ls("manifests")]
+    return [posixpath.basename(n) for n in store.ls("manifests") if TMP_MARK not in n]

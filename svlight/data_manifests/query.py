@@ -12,7 +12,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from svlight.data_manifests.io import read_plan, read_stage, stage_names_on_disk, unit_statuses
-from svlight.pipeline.store import CONFIG_SNAPSHOT, Store
+from svlight.pipeline.store import CONFIG_SNAPSHOT, TMP_MARK, Store
 
 
 
@@ -41,10 +41,25 @@ def snapshot(store: Store) -> dict[str, Any] | None:
     return json.loads(store.read_bytes(CONFIG_SNAPSHOT))
 
 
+def _planned_stages(store: Store) -> set[str]:
+    """Stages with a plan file: half-written temp files and empty files (a full disk) are not stages."""
+    out = set()
+    for n in store.ls("plans"):
+        if not n.endswith(".parquet") or TMP_MARK in n:
+            continue
+        try:
+            if store.fs.size(store.path(f"plans/{n}")) == 0:
+                continue
+        except OSError:
+            continue
+        out.add(n[: -len(".parquet")])
+    return out
+
+
 def stage_order(store: Store) -> list[str]:
     """Stages in DAG order when the build's registry is importable, else as found on disk."""
     snap = snapshot(store)
-    on_disk = sorted(set(stage_names_on_disk(store)) | {n[:-8] for n in store.ls("plans") if n.endswith(".parquet")})
+    on_disk = sorted(set(stage_names_on_disk(store)) | _planned_stages(store))
     if snap:
         try:
             from svlight.pipeline.dag import StageGraph

@@ -19,6 +19,7 @@ import pyarrow as pa
 
 from svlight.data_manifests.io import write_part
 from svlight.pipeline.config import config_from_dict
+from svlight.pipeline.faults import environment_fault
 from svlight.pipeline.keys import canonical_json, sha256_hex
 from svlight.pipeline.registry import load_stages
 from svlight.pipeline.stage import Stage, UnitContext, UnitSpec
@@ -135,8 +136,23 @@ def _resolve_threads(requested: int) -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _commit(store: Store, stage: str, task: UnitTask, table: pa.Table) -> None:
+    """Write the unit's part file; a disk that refuses it is an environment fault."""
+    try:
+        write_part(store, stage, task.key, table)
+    except OSError as exc:
+        fault = environment_fault(exc, task.root)
+        if fault is None:
+            raise
+        raise fault from exc
+
+
 def execute_unit(task: UnitTask) -> UnitOutcome:
-    """Run one unit and commit its rows; never raises for errors inside the stage."""
+    """Run one unit and commit its rows.
+
+    Errors inside the stage become a ``failed`` row; environment faults (a full disk, a
+    permission, an I/O error) raise :class:`EnvironmentFault` and record nothing.
+    """
     stages = {s.name: s for s in load_stages(task.registry)}
     stage = stages[task.stage]
     store = Store(task.root)
@@ -150,6 +166,9 @@ def execute_unit(task: UnitTask) -> UnitOutcome:
     except Rejected as rej:
         rows = [{"status": Status.REJECTED.value, "reason": rej.reason}]
     except Exception as exc:  # recorded, never lost: the unit is 'failed' and retryable
+        fault = environment_fault(exc, task.root)
+        if fault is not None:  # the machine's fault, not the unit's: record nothing, stop the build
+            raise fault from exc
         rows = [failure_row(exc)]
     duration = time.perf_counter() - t0
     try:
@@ -158,7 +177,7 @@ def execute_unit(task: UnitTask) -> UnitOutcome:
     except Exception as exc:  # a stage returned rows its schema does not accept
         rows = [failure_row(exc)]
         table = rows_to_table(stage, task, rows, array_path=None, checksums={}, duration_s=duration)
-    write_part(store, stage.name, task.key, table)
+    _commit(store, stage.name, task, table)
     status, message = _unit_status(rows)
     return UnitOutcome(stage.name, task.key, task.spec.unit_id, status, len(rows), message, duration)
 
@@ -169,6 +188,6 @@ def commit_lost_unit(task: UnitTask, exc: BaseException) -> UnitOutcome:
     stage = stages[task.stage]
     rows = [failure_row(exc)]
     table = rows_to_table(stage, task, rows, array_path=None, checksums={}, duration_s=0.0)
-    write_part(Store(task.root), stage.name, task.key, table)
+    _commit(Store(task.root), stage.name, task, table)
     return UnitOutcome(stage.name, task.key, task.spec.unit_id, Status.FAILED.value, 1,
                        f"{type(exc).__name__}: {_one_line(str(exc))}", 0.0)

@@ -17,7 +17,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rich.console import Console
 
-from svlight.data_manifests.io import PART_PREFIX, compact, read_stage, unit_statuses, write_plan
+from svlight.data_manifests.io import PART_PREFIX, compact, read_stage, statuses_of, write_plan
 from svlight.data_manifests.query import rows_of_units
 from svlight.pipeline.cluster import open_executor, resolve_choice
 from svlight.pipeline.config import config_to_dict, keyed_slice
@@ -30,8 +30,10 @@ from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
 from svlight.pipeline.stage import PlanContext, Stage, UnitSpec
 from svlight.pipeline.status import Status
 from svlight.pipeline.errors import BuildError
+from svlight.pipeline.faults import environment_fault
 from svlight.pipeline.lock import BuildLock
 from svlight.pipeline.store import CONFIG_SNAPSHOT, TMP_MARK, Store
+from svlight.pipeline.verify import output_dirs
 
 
 
@@ -47,6 +49,7 @@ class BuildOptions:
     scheduler: str | None = None
     cluster: str | None = None
     registry: str = DEFAULT_REGISTRY
+    stages: tuple[str, ...] | None = None  # run exactly these stages (verify --repair), others planned only
 
 
 @dataclass
@@ -129,12 +132,48 @@ def current_rows(store: Store, stage: str, keys: set[str], ok_only: bool = True)
 
 def run_build(config: Config, root: str, opts: BuildOptions | None = None,
               console: Console | None = None) -> BuildReport:
-    """Build (or resume) every selected stage under ``root``."""
-    opts = opts or BuildOptions()
+    """Build (or resume) every selected stage under ``root``.
+
+    Raises :class:`EnvironmentFault` (nothing recorded for the units it hit) when the disk,
+    permissions or the cluster fail; a plain re-run then resumes.
+    """
     console = console or Console(stderr=True)
+    try:
+        return _run_build(config, root, opts or BuildOptions(), console)
+    except OSError as exc:  # the runner's own writes (plans, snapshot, compaction) met the machine
+        fault = environment_fault(exc, root)
+        if fault is None:
+            raise
+        raise fault from exc
+
+
+def units_without_data(store: Store, stage: str, table: pa.Table | None) -> set[str]:
+    """Keys of ok units whose recorded arrays or output folders are gone.
+
+    A cheap existence check, one listing per folder (not per unit): it catches deleted unit
+    groups, not damaged chunks (``svlight verify`` checks those, ``--repair`` re-runs them).
+    """
+    if table is None or table.num_rows == 0:
+        return set()
+    table = table.filter(pc.equal(table["status"], Status.OK.value))
+    needed: dict[str, set[str]] = {}  # unit key -> folders it needs
+    for key, apath, sums in zip(table["unit_key"].to_pylist(), table["array_path"].to_pylist(),
+                                table["checksums"].to_pylist()):
+        dirs = needed.setdefault(key, set())
+        if apath:
+            dirs.add(apath)
+        if sums and ('"file:' in sums or '"zarr:' in sums):
+            dirs.update(output_dirs(json.loads(sums)))
+    parents = {d.rsplit("/", 1)[0] for dirs in needed.values() for d in dirs}
+    present = {f"{p}/{n}" for p in parents for n in store.ls(p)}
+    return {k for k, dirs in needed.items() if dirs - present}
+
+
+def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) -> BuildReport:
     store = Store(root)
     graph = StageGraph(load_stages(opts.registry))
-    selected = graph.select(opts.only, opts.until)
+    selected = graph.select(opts.only, opts.until) if opts.stages is None else \
+        [s for s in graph.order if s in opts.stages]
     to_plan = set(selected).union(*(graph.upstream(s) for s in selected))
     report = BuildReport(root=store.url)
     choice = resolve_choice(config.cluster, workers=opts.workers, scheduler=opts.scheduler, kind=opts.cluster,
@@ -150,7 +189,7 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
             row_cache[name] = current_rows(store, name, set(planned[name]))
         return row_cache[name]
 
-    with BuildLock(store), _LazyExecutor(config, choice, console) as lazy:
+    with BuildLock(store, "build", say=console.print), _LazyExecutor(config, choice, console) as lazy:
         remove_temp_files(store)
         write_snapshot(store, config, opts.registry)
         for name in graph.order:
@@ -163,8 +202,15 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
             if name not in selected:
                 continue
             rep = StageReport(name, planned=len(specs))
-            statuses = unit_statuses(store, name)
-            todo = [k for k in specs if k not in statuses
+            committed = read_stage(store, name, ["unit_key", "status", "array_path", "checksums"])
+            statuses = statuses_of(committed)
+            if committed is not None:
+                committed = committed.filter(rows_of_units(committed, set(specs)))
+            gone = units_without_data(store, name, committed)
+            if gone:
+                console.print(f"{name}: {len(gone)} unit(s) have manifest rows but their data is gone: "
+                              f"re-running them")
+            todo = [k for k in specs if k not in statuses or k in gone
                     or (opts.retry_failed and statuses[k] == Status.FAILED.value)]
             rep.submitted = len(todo)
             t0 = time.perf_counter()
@@ -193,7 +239,7 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
             else:
                 StageProgress(console, name, 0, len(specs))
             rep.seconds = time.perf_counter() - t0
-            final = unit_statuses(store, name) if todo else statuses
+            final = statuses_of(read_stage(store, name, ["unit_key", "status"])) if todo else statuses
             rep.counts = Counter(final[k] if k in final else Status.PENDING.value for k in specs)
             if rep.counts.get(Status.FAILED.value) and not rep.failures:
                 rep.failures.extend(_recorded_failures(store, name, set(specs)))

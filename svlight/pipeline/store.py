@@ -12,6 +12,7 @@ Layout under the root::
 
 from __future__ import annotations
 
+import contextlib
 import os
 import posixpath
 import uuid
@@ -68,11 +69,16 @@ class Store:
         if self.is_local:
             os.makedirs(parent, exist_ok=True)
             tmp = posixpath.join(parent, f"{TMP_MARK}{uuid.uuid4().hex}-{posixpath.basename(target)}")
-            with open(tmp, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, target)
+            try:
+                with open(tmp, "wb") as fh:
+                    fh.write(data)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                os.replace(tmp, target)
+            except BaseException:  # a full disk or a signal: leave no half-written temp file behind
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+                raise
         else:  # object stores and the memory filesystem: a single put is atomic
             self.fs.makedirs(parent, exist_ok=True)
             self.fs.pipe_file(target, data)
