@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Optional
@@ -14,6 +16,8 @@ from rich.table import Table
 
 from svlight.pipeline.config import ConfigError, load_config, preset_config
 from svlight.pipeline.config_schema import Config
+from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault
+from svlight.pipeline.faults import environment_fault
 from svlight.pipeline.runner import BuildError, BuildOptions, BuildReport, run_build
 from svlight.pipeline.store import Store
 from svlight.scenes.record import SceneError
@@ -52,13 +56,40 @@ def _print_summary(report: BuildReport) -> None:
         err.print(f"[red]{report.failed} unit(s) failed[/red]; fix the input and re-run with --retry-failed")
 
 
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextlib.contextmanager
+def _engine_errors(root: str):
+    """Environment faults, interrupts and a locked root become one ``error:`` line, never a traceback.
+
+    Exit codes: 2 usage/config/locked root, 3 environment fault or interrupted (nothing recorded
+    for the units it hit: a plain re-run resumes).
+    """
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # SIGTERM stops like Ctrl-C
+    try:
+        yield
+    except EnvironmentFault as exc:
+        _fail(str(exc), EXIT_ENVIRONMENT)
+    except KeyboardInterrupt as exc:
+        _fail(f"interrupted ({exc or 'SIGINT'}) while working on {root}: re-run the same command to resume",
+              EXIT_ENVIRONMENT)
+    except (BuildError, ConfigError, SceneError) as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        fault = environment_fault(exc, root)
+        _fail(str(fault) if fault else f"{exc.strerror or exc} at {exc.filename or root}: check it and re-run",
+              EXIT_ENVIRONMENT)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _build(config: Config, out_root: str, only, until, workers, scheduler, cluster, retry_failed) -> None:
     opts = BuildOptions(only=only, until=until, retry_failed=retry_failed, workers=workers,
                         scheduler=scheduler, cluster=cluster)
-    try:
+    with _engine_errors(out_root):
         report = run_build(config, out_root, opts, console=err)
-    except (BuildError, ConfigError, SceneError) as exc:
-        _fail(str(exc))
     _print_summary(report)
     raise typer.Exit(report.exit_code)
 
@@ -135,20 +166,47 @@ def status(root: str = typer.Argument(..., help="build root"),
                           highlight=False, soft_wrap=True)
 
 
-@app.command()
-def verify(root: str = typer.Argument(..., help="build root")) -> None:
-    """Check every row's data and checksums, find orphans, print the build's content digest."""
-    from svlight.pipeline.verify import verify as run_verify
-
-    report = run_verify(Store(root))
+def _print_problems(report) -> None:
     for p in report.problems[:50]:
         err.print(f"[red]problem[/red] {escape(p)}", highlight=False, soft_wrap=True)
     if len(report.problems) > 50:
         err.print(f"... and {len(report.problems) - 50} more problems")
+
+
+@app.command()
+def verify(root: str = typer.Argument(..., help="build root"),
+           repair: bool = typer.Option(False, "--repair", help="quarantine bad units under ROOT/quarantine "
+                                       "and re-run exactly them"),
+           workers: Optional[int] = WorkersOpt, cluster: Optional[str] = ClusterOpt) -> None:
+    """Check every row's data and checksums, find orphans, print the build's content digest (rows + data)."""
+    from svlight.pipeline.repair import repair as run_repair
+    from svlight.pipeline.verify import verify as run_verify
+
+    store = Store(root)
+    if repair:
+        with _engine_errors(root):
+            fixed = run_repair(store, BuildOptions(workers=workers, cluster=cluster), console=err)
+        _print_problems(fixed.before)
+        for rel in fixed.moved:
+            err.print(f"quarantined {escape(rel)}", highlight=False, soft_wrap=True)
+        if fixed.moved:
+            err.print(f"moved to {escape(root)}/{fixed.quarantine} (nothing deleted)", highlight=False)
+        if fixed.build is not None:
+            _print_summary(fixed.build)
+        if fixed.needs_build:
+            err.print(escape(fixed.needs_build), highlight=False)
+        report = fixed.after
+        if not report.clean:
+            err.print("after the repair:")
+    else:
+        report = run_verify(store)
+    _print_problems(report)
     out.print(f"rows {report.rows}, arrays checked {report.arrays_checked}, files checked {report.files_checked}",
               highlight=False)
     out.print(f"digest {report.digest}", highlight=False)
     out.print("clean" if report.clean else f"NOT CLEAN: {len(report.problems)} problem(s)", highlight=False)
+    if not report.clean and report.advice(root):
+        err.print(f"to fix: {escape(report.advice(root))}", highlight=False, soft_wrap=True)
     raise typer.Exit(0 if report.clean else 1)
 
 
@@ -159,7 +217,8 @@ def gc(root: str = typer.Argument(..., help="build root"),
     """Remove data without a manifest row (killed units, temp files); optionally stale units."""
     from svlight.pipeline.gc import gc as run_gc
 
-    report = run_gc(Store(root), stale=stale, dry_run=dry_run)
+    with _engine_errors(root):
+        report = run_gc(Store(root), stale=stale, dry_run=dry_run)
     for r in report.removed:
         out.print(("would remove " if dry_run else "removed ") + r, highlight=False, markup=False)
     out.print(f"{len(report.removed)} item(s) {'to remove' if dry_run else 'removed'}")
@@ -170,11 +229,13 @@ def compact(root: str = typer.Argument(..., help="build root")) -> None:
     """Merge each stage's manifest part files into one Parquet file."""
     from svlight.data_manifests.io import compact as run_compact
     from svlight.data_manifests.io import stage_names_on_disk
+    from svlight.pipeline.lock import BuildLock
 
     store = Store(root)
-    for stage in stage_names_on_disk(store):
-        n = run_compact(store, stage)
-        out.print(f"{stage}: merged {n} part file(s)")
+    with _engine_errors(root), BuildLock(store, "compact", say=err.print):
+        for stage in stage_names_on_disk(store):
+            n = run_compact(store, stage)
+            out.print(f"{stage}: merged {n} part file(s)")
 
 
 @app.command()

@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
                                        table_to_bytes)
 from svlight.data_manifests.query import plan_keys, rows_of_units
+from svlight.pipeline.lock import BuildLock
 from svlight.pipeline.store import Store
 from svlight.pipeline.verify import output_dirs, unit_dirs
 
@@ -40,6 +41,15 @@ def _drop_stale_rows(store: Store, stage: str, keep: set[str], report: GcReport,
 
 
 def gc(store: Store, stale: bool = False, dry_run: bool = False) -> GcReport:
+    """Remove temp files, orphans and (with ``stale``) stale units, holding the root's lock.
+
+    Raises :class:`LockError` while a build (or another gc) runs: what it is writing has no row yet.
+    """
+    with BuildLock(store, "gc"):
+        return _gc(store, stale, dry_run)
+
+
+def _gc(store: Store, stale: bool, dry_run: bool) -> GcReport:
     report = GcReport()
     for rel in store.temp_files():
         report.removed.append(rel)

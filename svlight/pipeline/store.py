@@ -8,6 +8,8 @@ Layout under the root::
     manifests/<stage>/compacted-*.parquet  merged parts (``svlight compact``)
     arrays/<stage>/<kk>/<key>.zarr     one Zarr group per unit: chunk = item, shard = unit
     outputs/<stage>/<key>/             other key-named files (the split stage's dataset)
+    quarantine/<time>/...              what ``verify --repair`` moved aside (same relative paths)
+    .lock, .lock.guard                 the root's lock (``pipeline/lock.py``)
 """
 
 from __future__ import annotations
@@ -106,6 +108,16 @@ class Store:
         for stage in self.ls("outputs"):
             folders += [f"outputs/{stage}/{k}" for k in self.ls(f"outputs/{stage}")]
         return [f"{d}/{n}" if d else n for d in folders for n in self.ls(d) if TMP_MARK in n]
+
+    def move(self, src: str, dst: str) -> None:
+        """Move a file or folder within the root (a rename on local disks)."""
+        a, b = self.path(src), self.path(dst)
+        if self.is_local:
+            os.makedirs(posixpath.dirname(b), exist_ok=True)
+            os.rename(a, b)
+        else:
+            self.fs.makedirs(posixpath.dirname(b), exist_ok=True)
+            self.fs.mv(a, b, recursive=True)
 
     def rm(self, rel: str, recursive: bool = True) -> None:
         p = self.path(rel)
