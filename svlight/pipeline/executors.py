@@ -36,6 +36,18 @@ class SyncExecutor:
             on_outcome(execute_unit(task))
 
 
+def execute_remote(task: UnitTask) -> UnitOutcome | EnvironmentFault:
+    """``execute_unit`` on a dask worker: an environment fault comes back as a value.
+
+    Raised there, the worker would log it as a failed computation with a traceback; returned,
+    the runner stops the build with its one line.
+    """
+    try:
+        return execute_unit(task)
+    except EnvironmentFault as fault:
+        return fault
+
+
 class DaskExecutor:
     """Submits units to a dask.distributed client, at most ``max_in_flight`` at a time.
 
@@ -87,7 +99,7 @@ class DaskExecutor:
             task = next(it, None)
             if task is None:
                 return False
-            fut = self.client.submit(execute_unit, task, key=f"{task.stage}-{task.key}", pure=False)
+            fut = self.client.submit(execute_remote, task, key=f"{task.stage}-{task.key}", pure=False)
             pending[fut.key] = (fut, task)
             return True
 
@@ -136,5 +148,7 @@ class DaskExecutor:
                         stop(fault, exc)
                     outcome = commit_lost_unit(task, exc)  # the task could not run (e.g. not picklable)
                 fut.release()
+                if isinstance(outcome, EnvironmentFault):
+                    stop(outcome)
                 on_outcome(outcome)
                 submit_next()

@@ -77,9 +77,11 @@ class Store:
                     fh.flush()
                     os.fsync(fh.fileno())
                 os.replace(tmp, target)
-            except BaseException:  # a full disk or a signal: leave no half-written temp file behind
+            except BaseException as exc:  # a full disk or a signal: leave no half-written temp file behind
                 with contextlib.suppress(OSError):
                     os.unlink(tmp)
+                if isinstance(exc, OSError) and not exc.filename:
+                    raise _named(exc, target) from exc
                 raise
         else:  # object stores and the memory filesystem: a single put is atomic
             self.fs.makedirs(parent, exist_ok=True)
@@ -138,6 +140,15 @@ class Store:
         Arrays named in ``item_arrays`` (default: all with ndim ≥ 2) are chunked one item
         (leading index) per chunk and sharded as one shard for the whole unit.
         """
+        try:
+            return self._write_arrays(rel, arrays, attrs, item_arrays)
+        except OSError as exc:  # zarr's writes do not say where: name the unit's group
+            if exc.filename:
+                raise
+            raise _named(exc, self.path(rel)) from exc
+
+    def _write_arrays(self, rel: str, arrays: dict[str, np.ndarray], attrs: dict[str, Any] | None,
+                      item_arrays: tuple[str, ...] | None) -> dict[str, str]:
         self.rm(rel)  # a killed earlier attempt may have left a partial group here
         group = zarr.open_group(self.zarr_store(rel), mode="w", zarr_format=3)
         if attrs:
@@ -169,6 +180,14 @@ class Store:
     def read_attrs(self, rel: str) -> dict[str, Any]:
         group = zarr.open_group(self.zarr_store(rel, read_only=True), mode="r")
         return dict(group.attrs)
+
+
+def _named(exc: OSError, path: str) -> OSError:
+    """The same error (same class and errno) with the path it happened at."""
+    try:
+        return type(exc)(exc.errno, exc.strerror or str(exc), path)
+    except TypeError:  # an OSError subclass with another signature
+        return OSError(exc.errno, exc.strerror or str(exc), path)
 
 
 def _async_fs(fs: Any) -> Any:

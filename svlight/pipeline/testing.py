@@ -5,11 +5,13 @@ each square as an array, ``total`` sums them in one unit. A unit id listed in
 ``scenes.paths`` as ``"fail:<id>"`` fails; ``"die:<id>"`` kills its worker process every
 time and ``"dieonce:<id>:<marker file>"`` only on the first attempt, so the retry of units
 whose worker died can be tested (process executors only: in-process it would end the build).
+``"sleep:<seconds>"`` makes every ``numbers`` unit take that long (to act on a build mid-way).
 """
 
 from __future__ import annotations
 
 import os
+import time
 from typing import Any, Iterable
 
 import numpy as np
@@ -32,6 +34,8 @@ def _run_numbers(ctx: UnitContext) -> list[dict[str, Any]]:
     if f"die:{ctx.unit_id}" in paths:
         os._exit(17)  # a worker lost mid-unit: no exception, no row, the process is gone
     for p in paths:
+        if p.startswith("sleep:"):
+            time.sleep(float(p.split(":", 1)[1]))
         if p.startswith(f"dieonce:{ctx.unit_id}:"):
             marker = p.split(":", 2)[2]
             if not os.path.exists(marker):
