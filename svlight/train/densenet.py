@@ -30,6 +30,8 @@ from os import PathLike
 import torch
 from torch import Tensor, nn
 
+from svlight.train.checkpoint import CheckpointError, load_weights_file
+
 GROWTH_RATE = 32
 BN_SIZE = 4
 BLOCK_CONFIG = (6, 12, 24, 16)
@@ -195,7 +197,9 @@ def load_torchvision_state_dict(
     if isinstance(state_dict_or_path, dict):
         source = state_dict_or_path
     else:
-        source = torch.load(state_dict_or_path, map_location="cpu", weights_only=True)
+        source = load_weights_file(state_dict_or_path)
+        if not isinstance(source, dict):
+            raise CheckpointError(f"{state_dict_or_path}: expected a state dict, found {type(source).__name__}")
     report = LoadReport()
     incoming: dict[str, Tensor] = {}
     for key, value in source.items():

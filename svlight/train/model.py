@@ -39,6 +39,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
+from .checkpoint import CheckpointError, load_weights_file
 from .densenet import DenseNet121Trunk, LoadReport, load_torchvision_state_dict
 from .fire import FireEncoder
 from .grl import reverse_gradient
@@ -159,8 +160,10 @@ class SVLightNet(nn.Module):
     ) -> tuple[LoadReport, LoadReport]:
         """Load torchvision densenet121 weights into both trunks; returns (global, local)."""
         if not isinstance(state_dict_or_path, dict):
-            state_dict_or_path = torch.load(state_dict_or_path, map_location="cpu",
-                                            weights_only=True)
+            path = state_dict_or_path
+            state_dict_or_path = load_weights_file(path)
+            if not isinstance(state_dict_or_path, dict):
+                raise CheckpointError(f"{path}: expected a state dict, found {type(state_dict_or_path).__name__}")
         return (load_torchvision_state_dict(self.global_trunk, state_dict_or_path),
                 load_torchvision_state_dict(self.local_trunk, state_dict_or_path))
 
