@@ -134,7 +134,8 @@ def _stop_cluster(procs: list[subprocess.Popen]) -> None:
         kill_session(proc, grace_s=2.0)
 
 
-def test_scheduler_and_workers_killed_mid_build(tmp_path: Path) -> None:
+@pytest.mark.parametrize("killed", ["scheduler and workers", "workers"])
+def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str) -> None:
     cfg = numbers_config(12, scenes={"paths": ["sleep:0.2"]})
     reference = build(cfg, tmp_path / "ref")
     assert reference.exit_code == 0
@@ -146,7 +147,7 @@ def test_scheduler_and_workers_killed_mid_build(tmp_path: Path) -> None:
             while not (root / "manifests" / "numbers").exists() and time.monotonic() < deadline:
                 time.sleep(0.05)
             time.sleep(0.3)
-            for proc in procs:  # SIGKILL: no goodbye to the client
+            for proc in procs if killed != "workers" else procs[1:]:  # SIGKILL: no goodbye
                 os.killpg(proc.pid, 9)
 
         killer = threading.Thread(target=kill_when_started)

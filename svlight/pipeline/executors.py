@@ -16,8 +16,8 @@ from svlight.pipeline.faults import environment_fault
 
 OnOutcome = Callable[[UnitOutcome], None]
 
-POLL_S = 0.5  # how often the runner looks at the cluster's health while it waits for units
-LOST_GRACE_S = 5.0  # a scheduler unreachable this long (or a cluster without workers) stops the build
+POLL_S = 1.0  # how often the runner looks at the cluster's health while it waits for units
+LOST_GRACE_S = 5.0  # a scheduler unreachable this long (or all workers gone this long) stops the build
 
 
 class Executor(Protocol):
@@ -68,9 +68,10 @@ class DaskExecutor:
         if self.client.status != "running":
             return None
         try:
-            return len(self.client.scheduler_info(n_workers=-1).get("workers", {}))
+            info = self.client.scheduler_info(n_workers=1)  # totals only: cheap on a big farm
         except Exception:  # the scheduler is unreachable: judged by the caller's grace period
             return None
+        return int(info.get("n_workers", len(info.get("workers", {}))))
 
     def _workers_come_back(self) -> bool:
         """Whether some worker is alive now or within the grace period (a nanny restarts a dead one)."""
@@ -94,6 +95,7 @@ class DaskExecutor:
         it: Iterator[UnitTask] = iter(tasks)
         pending: dict[str, tuple[object, UnitTask]] = {}
         unhealthy_since: float | None = None
+        seen_workers = False  # batch-queue workers may take long to arrive; only vanishing ones count
 
         def submit_next() -> bool:
             task = next(it, None)
@@ -122,11 +124,12 @@ class DaskExecutor:
             except TimeoutError:
                 done = set()
             except Exception as exc:  # the client itself broke
-                fault = environment_fault(exc, "") or self._lost("")
-                stop(fault, exc)
+                root = next(iter(pending.values()))[1].root
+                stop(environment_fault(exc, root) or self._lost(root), exc)
             if not done:
                 live = self._live_workers()
-                if live:
+                seen_workers = seen_workers or bool(live)
+                if live or (live == 0 and not seen_workers):
                     unhealthy_since = None
                 else:
                     unhealthy_since = unhealthy_since or time.monotonic()
@@ -134,6 +137,7 @@ class DaskExecutor:
                         stop(self._lost(next(iter(pending.values()))[1].root))
                 continue
             unhealthy_since = None
+            seen_workers = True  # some worker ran these
             for fut in done:
                 fut, task = pending.pop(fut.key)
                 try:
