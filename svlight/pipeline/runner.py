@@ -29,7 +29,7 @@ from svlight.pipeline.progress import StageProgress
 from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
 from svlight.pipeline.stage import PlanContext, Stage, UnitSpec
 from svlight.pipeline.status import Status
-from svlight.pipeline.errors import BuildError
+from svlight.pipeline.errors import BuildError, EnvironmentFault
 from svlight.pipeline.faults import environment_fault
 from svlight.pipeline.lock import BuildLock
 from svlight.pipeline.store import CONFIG_SNAPSHOT, TMP_MARK, Store
@@ -189,7 +189,7 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
             row_cache[name] = current_rows(store, name, set(planned[name]))
         return row_cache[name]
 
-    with BuildLock(store, "build", say=console.print), _LazyExecutor(config, choice, console) as lazy:
+    with BuildLock(store, "build", say=console.print) as lock, _LazyExecutor(config, choice, console) as lazy:
         remove_temp_files(store)
         write_snapshot(store, config, opts.registry)
         for name in graph.order:
@@ -248,6 +248,10 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
                 # Many small part files make every later read slow: merge them once the stage is done.
                 compact_if_fragmented(store, name)
             report.stages.append(rep)
+            if lock.lost:  # our lease expired and another host took the root over: stop writing
+                raise EnvironmentFault(f"{store.url}: the build lock was taken over by another host "
+                                       f"(heartbeat older than {lock.lease_s:.0f} s): do not run two builds "
+                                       f"of one root; re-run when the other is done")
     return report
 
 
