@@ -238,3 +238,20 @@ def test_sigterm_stops_the_build_with_one_error_line(tmp_path: Path) -> None:
     assert session_processes(proc.pid) == [], "a worker outlived the stopped build"
     assert not (root / LOCK_FILE).exists()
     assert _failed_rows(root) == 0
+
+
+def test_temp_and_empty_plan_files_are_not_stages(tmp_path: Path) -> None:
+    from svlight.data_manifests.query import build_status, stage_order
+
+    assert build(numbers_config(2), tmp_path).exit_code == 0
+    (tmp_path / "plans" / ".tmp-0123-total.parquet").write_bytes(b"PAR1")  # half-written
+    (tmp_path / "plans" / "ghost.parquet").write_bytes(b"")  # what a full disk leaves
+    (tmp_path / "plans" / "total.parquet").write_bytes(b"PAR1 truncated")  # a damaged plan of a real stage
+    store = Store(str(tmp_path))
+    order = stage_order(store)
+    assert "ghost" not in order and not any(".tmp-" in s for s in order)
+    by_stage = {s.stage: s for s in build_status(store)}
+    assert by_stage["total"].planned is None  # unreadable plan: treated as not planned, no crash
+    res = run_cli("status", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert "Traceback" not in res.stderr
