@@ -89,10 +89,14 @@ def test_an_unreadable_lock_is_refused_with_the_fix(tmp_path: Path) -> None:
         BuildLock(store).__enter__()
 
 
-def test_object_store_roots_use_the_lease(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("svlight.pipeline.lock.OBJECT_STORE_SETTLE_S", 0.0)
+def test_object_store_roots_use_the_lease(tmp_path: Path) -> None:
     store = Store(f"memory://lock-{os.getpid()}-{time.time_ns()}")
     with BuildLock(store):
         with pytest.raises(LockError):
             BuildLock(store).__enter__()
     assert not store.exists(LOCK_FILE)
+    _write_holder(store, host="farm-head-2", pid=1, heartbeat=time.time() - 10)
+    with pytest.raises(LockError, match="farm-head-2"):
+        BuildLock(store, lease_s=60).__enter__()
+    with BuildLock(store, lease_s=5):  # expired: taken over
+        assert json.loads(store.read_bytes(LOCK_FILE))["pid"] == os.getpid()

@@ -178,6 +178,8 @@ class BuildLock:
                 raise self._refuse(holder)
             self._announce_takeover(holder)
         self.store.put_atomic(LOCK_FILE, self._record())
+        if self.store.url.startswith("memory://"):
+            return  # lives in this process only: no other process can contend
         time.sleep(OBJECT_STORE_SETTLE_S)  # a simultaneous contender's put lands by now
         if not self._mine():
             raise self._refuse(self._holder() or {})
