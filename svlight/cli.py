@@ -6,6 +6,7 @@ import contextlib
 import json
 import signal
 import sys
+import threading
 from pathlib import Path
 from typing import Optional
 
@@ -67,7 +68,8 @@ def _engine_errors(root: str):
     Exit codes: 2 usage/config/locked root, 3 environment fault or interrupted (nothing recorded
     for the units it hit: a plain re-run resumes).
     """
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # SIGTERM stops like Ctrl-C
+    main = threading.current_thread() is threading.main_thread()  # only there may handlers be set
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt) if main else None  # SIGTERM stops like Ctrl-C
     try:
         yield
     except EnvironmentFault as exc:
@@ -82,7 +84,8 @@ def _engine_errors(root: str):
         _fail(str(fault) if fault else f"{exc.strerror or exc} at {exc.filename or root}: check it and re-run",
               EXIT_ENVIRONMENT)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if main:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _build(config: Config, out_root: str, only, until, workers, scheduler, cluster, retry_failed) -> None:

@@ -16,7 +16,7 @@ from pathlib import Path
 import pyarrow.compute as pc
 import pytest
 
-from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml, quiet_console,
+from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml,
                               require_scene_sources, run_cli, session_processes)
 from svlight.data_manifests.io import read_stage, stage_names_on_disk
 from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault, LockError
