@@ -8,10 +8,13 @@ Layout under the root::
     manifests/<stage>/compacted-*.parquet  merged parts (``svlight compact``)
     arrays/<stage>/<kk>/<key>.zarr     one Zarr group per unit: chunk = item, shard = unit
     outputs/<stage>/<key>/             other key-named files (the split stage's dataset)
+    quarantine/<time>/...              what ``verify --repair`` moved aside (same relative paths)
+    .lock, .lock.guard                 the root's lock (``pipeline/lock.py``)
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import posixpath
 import uuid
@@ -68,11 +71,18 @@ class Store:
         if self.is_local:
             os.makedirs(parent, exist_ok=True)
             tmp = posixpath.join(parent, f"{TMP_MARK}{uuid.uuid4().hex}-{posixpath.basename(target)}")
-            with open(tmp, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, target)
+            try:
+                with open(tmp, "wb") as fh:
+                    fh.write(data)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                os.replace(tmp, target)
+            except BaseException as exc:  # a full disk or a signal: leave no half-written temp file behind
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+                if isinstance(exc, OSError) and not exc.filename:
+                    raise _named(exc, target) from exc
+                raise
         else:  # object stores and the memory filesystem: a single put is atomic
             self.fs.makedirs(parent, exist_ok=True)
             self.fs.pipe_file(target, data)
@@ -101,6 +111,16 @@ class Store:
             folders += [f"outputs/{stage}/{k}" for k in self.ls(f"outputs/{stage}")]
         return [f"{d}/{n}" if d else n for d in folders for n in self.ls(d) if TMP_MARK in n]
 
+    def move(self, src: str, dst: str) -> None:
+        """Move a file or folder within the root (a rename on local disks)."""
+        a, b = self.path(src), self.path(dst)
+        if self.is_local:
+            os.makedirs(posixpath.dirname(b), exist_ok=True)
+            os.rename(a, b)
+        else:
+            self.fs.makedirs(posixpath.dirname(b), exist_ok=True)
+            self.fs.mv(a, b, recursive=True)
+
     def rm(self, rel: str, recursive: bool = True) -> None:
         p = self.path(rel)
         if self.fs.exists(p):
@@ -120,6 +140,15 @@ class Store:
         Arrays named in ``item_arrays`` (default: all with ndim ≥ 2) are chunked one item
         (leading index) per chunk and sharded as one shard for the whole unit.
         """
+        try:
+            return self._write_arrays(rel, arrays, attrs, item_arrays)
+        except OSError as exc:  # zarr's writes do not say where: name the unit's group
+            if exc.filename:
+                raise
+            raise _named(exc, self.path(rel)) from exc
+
+    def _write_arrays(self, rel: str, arrays: dict[str, np.ndarray], attrs: dict[str, Any] | None,
+                      item_arrays: tuple[str, ...] | None) -> dict[str, str]:
         self.rm(rel)  # a killed earlier attempt may have left a partial group here
         group = zarr.open_group(self.zarr_store(rel), mode="w", zarr_format=3)
         if attrs:
@@ -153,6 +182,14 @@ class Store:
     def read_attrs(self, rel: str) -> dict[str, Any]:
         group = zarr.open_group(self.zarr_store(rel, read_only=True), mode="r")
         return dict(group.attrs)
+
+
+def _named(exc: OSError, path: str) -> OSError:
+    """The same error (same class and errno) with the path it happened at."""
+    try:
+        return type(exc)(exc.errno, exc.strerror or str(exc), path)
+    except TypeError:  # an OSError subclass with another signature
+        return OSError(exc.errno, exc.strerror or str(exc), path)
 
 
 def _async_fs(fs: Any) -> Any:
