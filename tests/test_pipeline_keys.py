@@ -90,3 +90,26 @@ def test_array_checksum_ignores_memory_layout() -> None:
     assert array_checksum(a.T) == array_checksum(np.ascontiguousarray(a.T))
     assert array_checksum(a[:, ::2]) == array_checksum(a[:, ::2].copy())
     assert array_checksum(a.T) != array_checksum(a)
+
+
+def test_streamed_checksum_equals_whole_array_checksum():
+    import numpy as np
+
+    from svlight.pipeline.keys import array_checksum, streamed_array_checksum
+
+    a = np.random.default_rng(0).random((10, 3, 2)).astype(np.float32)
+    blocks = [a[i : i + 4] for i in range(0, 10, 4)]
+    assert streamed_array_checksum(a.dtype, a.shape, blocks) == array_checksum(a)
+    assert streamed_array_checksum(a.dtype, a.shape, blocks[:-1]) != array_checksum(a)
+
+
+def test_store_checksum_reads_in_blocks(tmp_path):
+    import numpy as np
+
+    from svlight.pipeline.keys import array_checksum
+    from svlight.pipeline.store import Store
+
+    store = Store(str(tmp_path))
+    a = np.arange(300, dtype=np.float32).reshape(100, 3)
+    store.write_arrays("g", {"a": a})
+    assert store.array_checksum("g", "a", items_per_read=7) == array_checksum(a)

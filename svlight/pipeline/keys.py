@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 
@@ -65,7 +65,13 @@ def seed_for_key(key: str, *salt: str) -> int:
 def array_checksum(arr: np.ndarray) -> str:
     """Checksum over dtype, shape and C-order bytes of an array."""
     a = np.ascontiguousarray(arr)
+    return streamed_array_checksum(a.dtype, a.shape, [a])
+
+
+def streamed_array_checksum(dtype: np.dtype, shape: tuple[int, ...], blocks: Iterable[np.ndarray]) -> str:
+    """``array_checksum`` of an array given as consecutive blocks along its first axis."""
     h = hashlib.sha256()
-    h.update(f"{a.dtype.str}|{a.shape}|".encode())
-    h.update(a.tobytes())
+    h.update(f"{np.dtype(dtype).str}|{tuple(shape)}|".encode())
+    for block in blocks:
+        h.update(np.ascontiguousarray(block, dtype=dtype).tobytes())
     return h.hexdigest()[:KEY_LENGTH]

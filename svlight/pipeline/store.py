@@ -25,7 +25,7 @@ import numpy as np
 import zarr
 from fsspec.implementations.local import LocalFileSystem
 
-from svlight.pipeline.keys import array_checksum
+from svlight.pipeline.keys import array_checksum, streamed_array_checksum
 
 TMP_MARK = ".tmp-"
 CONFIG_SNAPSHOT = "config.json"  # resolved config of the last build
@@ -178,6 +178,14 @@ class Store:
         group = zarr.open_group(self.zarr_store(rel, read_only=True), mode="r")
         keys = names if names is not None else sorted(group.array_keys())
         return {k: np.asarray(group[k][...]) for k in keys}
+
+    def array_checksum(self, rel: str, name: str, items_per_read: int = 64) -> str:
+        """``keys.array_checksum`` of a stored array, read ``items_per_read`` items at a time (bounded memory)."""
+        group = zarr.open_group(self.zarr_store(rel, read_only=True), mode="r")
+        arr = group[name]
+        blocks = (np.asarray(arr[i : i + items_per_read]) for i in range(0, arr.shape[0], items_per_read)) \
+            if arr.ndim else iter([np.asarray(arr[...])])
+        return streamed_array_checksum(np.dtype(arr.dtype), tuple(arr.shape), blocks)
 
     def read_attrs(self, rel: str) -> dict[str, Any]:
         group = zarr.open_group(self.zarr_store(rel, read_only=True), mode="r")

@@ -82,7 +82,7 @@ def _check_unit(store: Store, stage: str, unit_id: str, array_path: str | None, 
         if k.startswith("zarr:"):
             group, name = k[5:].split(":")
             try:
-                actual[k] = got = array_checksum(store.read_arrays(group, [name])[name])
+                actual[k] = got = store.array_checksum(group, name)
             except Exception as exc:
                 actual[k] = UNREADABLE
                 problems.append(f"{stage} {unit_id}: cannot read array {group}/{name}: {_short(exc)}")
