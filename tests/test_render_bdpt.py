@@ -16,8 +16,8 @@ mi.set_variant("llvm_ad_rgb")
 import bdpt_scenes as scenes  # noqa: E402
 
 from svlight.render.bdpt import BDPTIntegrator, register_bdpt  # noqa: E402
-from svlight.render.bdpt_config import UNLIMITED_DEPTH_CAP  # noqa: E402
-from svlight.render.bdpt_render import chunk_seed, plan_chunks  # noqa: E402
+from svlight.render.bdpt.config import UNLIMITED_DEPTH_CAP  # noqa: E402
+from svlight.render.bdpt.render import chunk_seed, plan_chunks  # noqa: E402
 
 register_bdpt()
 

@@ -19,7 +19,7 @@ def integrator_dict(name: str = "path", max_depth: int = -1) -> dict[str, Any]:
     if name not in INTEGRATORS:
         raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
     if name == "bdpt":
-        from svlight.render.bdpt import register_bdpt  # written separately; imported only when asked for
+        from svlight.render.bdpt import register_bdpt  # imports Mitsuba plugins: only when asked for
 
         register_bdpt()
     return {"type": name, "max_depth": int(max_depth)}

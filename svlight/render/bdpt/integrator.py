@@ -11,7 +11,7 @@ Properties:
 
 - ``max_depth`` (int, -1): longest path in edges as in Mitsuba's ``path``; -1 means
   unlimited with Russian roulette, capped internally at
-  :data:`~svlight.render.bdpt_config.UNLIMITED_DEPTH_CAP` edges.
+  :data:`~svlight.render.bdpt.config.UNLIMITED_DEPTH_CAP` edges.
 - ``rr_depth`` (int, 5): subpath depth at which Russian roulette starts.
 - ``hide_emitters`` (bool, false): directly visible emitters render black.
 - ``strategy_s``, ``strategy_t`` (int, -1): debug, render only strategy (s, t);
@@ -32,8 +32,8 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_render import render_bdpt
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.render import render_bdpt
 
 
 class BDPTIntegrator(mi.SamplingIntegrator):

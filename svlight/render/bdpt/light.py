@@ -5,7 +5,7 @@ cosine-weighted direction) or, for emitters at infinity (envmap, constant, sunsk
 a direction sampled like next-event estimation samples it and a point on the disk of the
 scene's bounding sphere facing that direction (parallel rays). Every surface vertex y_i
 (i ≥ 1) is stored for the camera pass and connected to the sensor (strategy s = i + 1,
-t = 1), splatting onto the film (see ``bdpt_splats``).
+t = 1), splatting onto the film (see ``splats``).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_bsdf import (
+from svlight.render.bdpt.bsdf import (
     abs_dot,
     adjoint_correction,
     first_channel,
@@ -26,8 +26,8 @@ from svlight.render.bdpt_bsdf import (
     si_flags,
     zeros_record,
 )
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
 
 
 @dataclass(frozen=True)

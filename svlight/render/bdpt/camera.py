@@ -14,7 +14,7 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_bsdf import (
+from svlight.render.bdpt.bsdf import (
     abs_dot,
     adjoint_correction,
     first_channel,
@@ -24,9 +24,9 @@ from svlight.render.bdpt_bsdf import (
     si_flags,
     zeros_record,
 )
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_light import LightSampling
-from svlight.render.bdpt_mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.light import LightSampling
+from svlight.render.bdpt.mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
 
 
 def _emitted(scene, cfg, lights, si, ray, prev_it, beta, dvcm, dvc, depth, active):

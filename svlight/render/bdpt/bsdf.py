@@ -7,7 +7,7 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_mis import safe_div
+from svlight.render.bdpt.mis import safe_div
 
 
 def abs_dot(a: Any, b: Any) -> Any:

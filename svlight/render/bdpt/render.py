@@ -3,7 +3,7 @@
 Camera-path estimates go to an image block with weight 1 per sample, as in Mitsuba's own
 integrators (with a box filter, summed per pixel first with ``dr.block_sum``, so the
 order of additions never depends on thread timing). Light-tracing splats (t = 1) go to a
-separate accumulator (``bdpt_splats``). One light subpath is traced per camera sample, so
+separate accumulator (``splats``). One light subpath is traced per camera sample, so
 N_light = pixels × spp and a pixel's light-tracing estimate is (Σ splats) / spp. The two
 are merged by scaling the splats with (camera weight of the pixel) / spp before the film
 divides by that weight, which is exact for any reconstruction filter.
@@ -19,11 +19,11 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_camera import trace_camera_subpaths
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_light import LightSampling, trace_light_subpaths
-from svlight.render.bdpt_splats import make_splats
-from svlight.render.bdpt_vertices import BYTES_PER_VERTEX, make_vertex_store
+from svlight.render.bdpt.camera import trace_camera_subpaths
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.light import LightSampling, trace_light_subpaths
+from svlight.render.bdpt.splats import make_splats
+from svlight.render.bdpt.vertices import BYTES_PER_VERTEX, make_vertex_store
 
 STORE_BUDGET_BYTES = 512 * 2**20  # light-vertex store per chunk
 STATE_BYTES_PER_SAMPLE = 512  # rays, sampler state, accumulators (rough)
