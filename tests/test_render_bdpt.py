@@ -11,13 +11,16 @@ import numpy as np
 import pytest
 
 mi = pytest.importorskip("mitsuba")
+import drjit as dr  # noqa: E402
 mi.set_variant("llvm_ad_rgb")
 
 import bdpt_scenes as scenes  # noqa: E402
 
 from svlight.render.bdpt import BDPTIntegrator, register_bdpt  # noqa: E402
 from svlight.render.bdpt.config import UNLIMITED_DEPTH_CAP  # noqa: E402
-from svlight.render.bdpt.render import chunk_seed, plan_chunks  # noqa: E402
+import svlight.render.bdpt.render as bdpt_render  # noqa: E402
+from svlight.render.bdpt.render import STATE_BYTES_PER_SAMPLE, chunk_seed, plan_chunks  # noqa: E402
+from svlight.render.bdpt.vertices import BYTES_PER_VERTEX  # noqa: E402
 
 register_bdpt()
 
@@ -69,6 +72,30 @@ def test_chunks_cover_all_samples_in_whole_pixels() -> None:
     assert all(first + count == nxt for (first, count), (nxt, _) in zip(chunks, chunks[1:]))
     assert all(count % 64 == 0 for _, count in chunks)
     assert len({chunk_seed(5, c) for c in range(100)}) == 100
+
+
+def _distinct_kernels(scene: mi.Scene, spp: int) -> int:
+    """Distinct JIT kernels (by hash) one render launches."""
+    dr.kernel_history()  # clears
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    try:
+        mi.render(scene, spp=spp, seed=3)
+    finally:
+        history = dr.kernel_history()
+        dr.set_flag(dr.JitFlag.KernelHistory, False)
+    return len({k["hash"] for k in history if k["type"] == dr.KernelType.JIT})
+
+
+def test_kernels_are_reused_across_chunks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The chunk offset is an opaque kernel input: more chunks, not more kernels."""
+    scene = scenes.furnace({"type": "bdpt", "max_depth": 6}, res=8)
+    per_chunk_set = 64 * 16 * (5 * BYTES_PER_VERTEX + STATE_BYTES_PER_SAMPLE)
+    counts = {}
+    for n_chunks in (2, 8):
+        monkeypatch.setattr(bdpt_render, "STORE_BUDGET_BYTES", per_chunk_set // n_chunks + 1)
+        assert len(plan_chunks(64, 16, 5)) == n_chunks
+        counts[n_chunks] = _distinct_kernels(scene, 16)
+    assert counts[8] == counts[2], counts
 
 
 # -- analytic references -----------------------------------------------------------------

@@ -29,8 +29,9 @@ STORE_BUDGET_BYTES = 512 * 2**20  # light-vertex store per chunk
 STATE_BYTES_PER_SAMPLE = 512  # rays, sampler state, accumulators (rough)
 
 
-def plan_chunks(pixels: int, spp: int, slots: int, budget_bytes: int = STORE_BUDGET_BYTES) -> list[tuple[int, int]]:
+def plan_chunks(pixels: int, spp: int, slots: int, budget_bytes: int | None = None) -> list[tuple[int, int]]:
     """(first sample, sample count) per chunk; whole pixels per chunk when spp fits."""
+    budget_bytes = STORE_BUDGET_BYTES if budget_bytes is None else budget_bytes
     per_sample = max(slots, 1) * BYTES_PER_VERTEX + STATE_BYTES_PER_SAMPLE
     cap = max(budget_bytes // per_sample, 1)
     chunk = (cap // spp) * spp if cap >= spp else cap
@@ -73,7 +74,8 @@ def _one_chunk(scene, sensor, sampler, cfg, lights, first, count, spp, cam_block
     crop_size = film.crop_size()
     crop_offset = mi.Vector2i(film.crop_offset())
     lane = dr.arange(mi.UInt32, count)
-    pixel = (lane + first) // dr.opaque(mi.UInt32, spp)
+    # Opaque: a literal offset would give every chunk its own kernels (one compile per chunk).
+    pixel = (lane + dr.opaque(mi.UInt32, first)) // dr.opaque(mi.UInt32, spp)
     pos = mi.Vector2i(mi.Int32(pixel % crop_size[0]), mi.Int32(pixel // crop_size[0])) + crop_offset
     pos_f = mi.Vector2f(pos) + sampler.next_2d()
     pos_adj = (pos_f - mi.Vector2f(crop_offset)) / mi.ScalarVector2f(crop_size)
