@@ -17,7 +17,7 @@ mi.set_variant("llvm_ad_rgb")
 import bdpt_scenes as scenes  # noqa: E402
 
 from svlight.render.bdpt import BDPTIntegrator, register_bdpt  # noqa: E402
-from svlight.render.bdpt.config import UNLIMITED_DEPTH_CAP  # noqa: E402
+from svlight.render.bdpt.config import DEFAULT_BIDIR_DEPTH, UNBOUNDED  # noqa: E402
 import svlight.render.bdpt.render as bdpt_render  # noqa: E402
 from svlight.render.bdpt.render import STATE_BYTES_PER_SAMPLE, chunk_seed, plan_chunks  # noqa: E402
 from svlight.render.bdpt.vertices import BYTES_PER_VERTEX  # noqa: E402
@@ -61,9 +61,13 @@ def test_registration_is_idempotent_and_parses_properties() -> None:
     assert isinstance(integrator, BDPTIntegrator)
     cfg = integrator.config
     assert (cfg.max_depth, cfg.rr_depth, cfg.strategy, cfg.strategy_mis) == (7, 3, (1, 2), True)
-    assert scenes.furnace(BDPT).integrator().config.max_depth == UNLIMITED_DEPTH_CAP
+    unbounded = scenes.furnace(BDPT).integrator().config
+    assert (unbounded.max_depth, unbounded.bidir_depth) == (UNBOUNDED, DEFAULT_BIDIR_DEPTH)
+    assert scenes.furnace({"type": "bdpt", "max_depth": 5, "bidir_depth": 9}).integrator().config.bidir_depth == 5
     with pytest.raises(Exception):
         scenes.furnace({"type": "bdpt", "rr_depth": 0})
+    with pytest.raises(Exception):
+        scenes.furnace({"type": "bdpt", "bidir_depth": 0})
 
 
 def test_chunks_cover_all_samples_in_whole_pixels() -> None:
@@ -108,6 +112,15 @@ def test_furnace_radiance_is_le_over_one_minus_rho() -> None:
     assert se < 0.01
 
 
+@pytest.mark.parametrize("bidir_depth", [DEFAULT_BIDIR_DEPTH, 3])
+def test_furnace_at_high_albedo_has_no_depth_cap(bidir_depth: int) -> None:
+    """ρ = 0.95: 20% of the radiance lies beyond 32 bounces; none may be lost."""
+    integrator = {"type": "bdpt", "bidir_depth": bidir_depth}
+    imgs = _renders(scenes.furnace(integrator, rho=0.95, le=1.0), spp=128, seeds=range(8))
+    mean, se = _mean_se(imgs.mean(axis=(1, 2, 3)))
+    assert abs(mean / 20.0 - 1.0) <= 0.015 and abs(mean - 20.0) <= 3 * se + 1e-3, (mean, se)
+
+
 def test_furnace_hidden_emitters_drop_exactly_the_direct_term() -> None:
     imgs = _renders(scenes.furnace({"type": "bdpt", "hide_emitters": True}, rho=0.5, le=1.0), 64, range(6))
     mean, se = _mean_se(imgs.mean(axis=(1, 2, 3)))
@@ -147,9 +160,10 @@ def test_cubemap_faces_match_path_under_a_table() -> None:
     _assert_agree(bdpt, path)
 
 
-@pytest.mark.parametrize("depth", [2, 3])
-def test_max_depth_counts_edges_like_path(depth: int) -> None:
-    bdpt = _renders(scenes.cornell({"type": "bdpt", "max_depth": depth}, 8), 128, range(8)).mean(axis=(1, 2, 3))
+@pytest.mark.parametrize("depth,bidir", [(2, 16), (3, 16), (5, 2)])
+def test_max_depth_counts_edges_like_path(depth: int, bidir: int) -> None:
+    integrator = {"type": "bdpt", "max_depth": depth, "bidir_depth": bidir}
+    bdpt = _renders(scenes.cornell(integrator, 8), 128, range(8)).mean(axis=(1, 2, 3))
     path = _renders(scenes.cornell({"type": "path", "max_depth": depth}, 8), 128, range(100, 108)).mean(axis=(1, 2, 3))
     _assert_agree(bdpt, path)
 

@@ -2,9 +2,12 @@
 
 At camera vertex z_j (t = j + 1 vertices counting the sensor) the pass adds
 s = 0 (z_j lies on an emitter, or the ray escaped to an emitter at infinity),
-s = 1 (next-event estimation) and s ≥ 2 (a connection to each stored light vertex
-y_{s-1}), all with power-heuristic weights over the strategies of the same length
-k = s + t - 1 ≤ max_depth.
+s = 1 (next-event estimation) and s ≥ 2 (a connection to one stored light vertex
+y_{s-1}, chosen uniformly among the n that form a path of at most ``bidir_depth`` edges, its
+contribution times n: an unbiased estimate of the sum over all n connections at the cost of
+one, as in the light-vertex-cache BDPT of Davidović et al. 2014), all with power-heuristic
+weights over the strategies of the same length k = s + t - 1. Paths longer than
+``bidir_depth`` edges have only s = 0 and s = 1, weighted against each other as in ``path``.
 """
 
 from __future__ import annotations
@@ -29,7 +32,12 @@ from svlight.render.bdpt.light import LightSampling
 from svlight.render.bdpt.mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
 
 
-def _emitted(scene, cfg, lights, si, ray, prev_it, beta, dvcm, dvc, depth, active):
+def _unidirectional_weight(p_this: Any, p_other: Any) -> Any:
+    """Power-heuristic weight of one of the two camera-only strategies (s = 0, s = 1)."""
+    return weight(mis(safe_div(p_other, p_this)))
+
+
+def _emitted(scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active):
     """Strategy s = 0, t = depth + 1: radiance the camera path found by itself."""
     hit = active & si.is_valid()
     emitter = si.emitter(scene, active)
@@ -50,6 +58,9 @@ def _emitted(scene, cfg, lights, si, ray, prev_it, beta, dvcm, dvc, depth, activ
     # Emitter at infinity: directions in solid angle, emission adds the disk density.
     s_env = mis(p_nee) * dvcm + mis(p_nee * lights.disk_pdf) * dvc
     w = weight(dr.select(hit, s_area, s_env))
+    # Beyond bidir_depth only s = 0 and s = 1 exist (no NEE after a delta lobe).
+    w_uni = dr.select(prev_delta, 1.0, _unidirectional_weight(prev_pdf, p_nee))
+    w = dr.select(depth <= cfg.bidir_depth, w, w_uni)
     w = dr.select(first, 0.0 if cfg.hide_emitters else 1.0, w)
     return dr.select(has_em, beta * le * cfg.strategy_weight(0, depth + 1, w), 0.0)
 
@@ -80,44 +91,41 @@ def _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, a
     s_light = dr.select(ds.delta, 0.0, mis(safe_div(pdf_fwd, ds.pdf)))
     ratio_cam = safe_div(p_emission * abs_dot(si.n, ds.d), ds.pdf * cos_light)
     w = weight(s_light, side_sum(ratio_cam, dvcm, dvc, pdf_rev))
+    w_uni = dr.select(ds.delta, 1.0, _unidirectional_weight(ds.pdf, pdf_fwd))
+    w = dr.select(depth + 1 <= cfg.bidir_depth, w, w_uni)
     value = beta * f * em_weight * cfg.strategy_weight(1, depth + 1, w)
     return dr.select(act, value, 0.0)
 
 
-def _connect_light_vertices(scene, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, active):
-    """Strategies s ≥ 2, t = depth + 1: connect z_depth to each stored y_1..y_n_conn."""
+def _connect_one_light_vertex(scene, sampler, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, active):
+    """Strategies s ≥ 2, t = depth + 1: connect z_depth to one of y_1..y_n_conn, chosen uniformly."""
     ctx_rad = mi.BSDFContext()
     ctx_imp = mi.BSDFContext(mi.TransportMode.Importance)
-    if scalar_inactive(active):
+    u = sampler.next_1d(active)
+    act = active & (n_conn > 0)
+    if scalar_inactive(act):
         return mi.Spectrum(0.0)
-
-    def body(i, acc):
-        act = active & (i <= n_conn)
-        v = store.read(i - 1, lane, act)
-        si_y = v.interaction(si.time, si.wavelengths)
-        d = v.p - si.p
-        dist2 = dr.squared_norm(d)
-        inv_dist2 = safe_rcp(dist2)
-        d = d * dr.sqrt(inv_dist2)
-        wo_z = si.to_local(d)
-        f_z, pdf_z = bsdf.eval_pdf(ctx_rad, si, wo_z, act)
-        rev_z = reverse_pdf(bsdf, ctx_imp, si, wo_z, act)
-        wo_y = si_y.to_local(-d)
-        f_y, pdf_y = v.bsdf.eval_pdf(ctx_imp, si_y, wo_y, act)
-        corr, ok = adjoint_correction(si_y, v.wi, wo_y, -d)
-        rev_y = reverse_pdf(v.bsdf, ctx_rad, si_y, wo_y, act)
-        contrib = beta * f_z * f_y * corr * v.beta * inv_dist2
-        act = act & ok & (dr.max(contrib) > 0)
-        act = act & lnot(scene.ray_test(si.spawn_ray_to(v.p), act))
-        s_light = side_sum(pdf_z * abs_dot(v.n, d) * inv_dist2, v.dvcm, v.dvc, rev_y)
-        s_cam = side_sum(pdf_y * abs_dot(si.n, d) * inv_dist2, dvcm, dvc, rev_z)
-        w = weight(s_light, s_cam)
-        acc = acc + dr.select(act, contrib * cfg.strategy_weight(i + 1, depth + 1, w), 0.0)
-        return i + 1, acc
-
-    state = (mi.UInt32(1), dr.zeros(mi.Spectrum))
-    state = dr.while_loop(state, lambda i, acc: active & (i <= n_conn), body, label="bdpt connections")
-    return state[1]
+    i = dr.minimum(mi.UInt32(u * mi.Float(n_conn)), n_conn - 1) + 1  # light vertex y_i, s = i + 1
+    v = store.read(i - 1, lane, act)
+    si_y = v.interaction(si.time, si.wavelengths)
+    d = v.p - si.p
+    dist2 = dr.squared_norm(d)
+    inv_dist2 = safe_rcp(dist2)
+    d = d * dr.sqrt(inv_dist2)
+    wo_z = si.to_local(d)
+    f_z, pdf_z = bsdf.eval_pdf(ctx_rad, si, wo_z, act)
+    rev_z = reverse_pdf(bsdf, ctx_imp, si, wo_z, act)
+    wo_y = si_y.to_local(-d)
+    f_y, pdf_y = v.bsdf.eval_pdf(ctx_imp, si_y, wo_y, act)
+    corr, ok = adjoint_correction(si_y, v.wi, wo_y, -d)
+    rev_y = reverse_pdf(v.bsdf, ctx_rad, si_y, wo_y, act)
+    contrib = beta * f_z * f_y * corr * v.beta * inv_dist2 * mi.Float(n_conn)
+    act = act & ok & (dr.max(contrib) > 0)
+    act = act & lnot(scene.ray_test(si.spawn_ray_to(v.p), act))
+    s_light = side_sum(pdf_z * abs_dot(v.n, d) * inv_dist2, v.dvcm, v.dvc, rev_y)
+    s_cam = side_sum(pdf_y * abs_dot(si.n, d) * inv_dist2, dvcm, dvc, rev_z)
+    w = weight(s_light, s_cam)
+    return dr.select(act, contrib * cfg.strategy_weight(i + 1, depth + 1, w), 0.0)
 
 
 def trace_camera_subpaths(
@@ -149,23 +157,27 @@ def trace_camera_subpaths(
     dvc = mi.Float(0.0)
     n_light = mi.UInt32(n_light)
 
-    def body(depth, ray, pi, beta, dvcm, dvc, prev_it, result, sampler, active):
+    def body(depth, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active):
         si = pi.compute_surface_interaction(ray, si_flags(), active)
         hit = active & si.is_valid()
         dvcm_h, dvc_h = after_hit(dvcm, dvc, dr.square(si.t), abs_dot(si.n, ray.d))
         dvcm = dr.select(hit, dvcm_h, dvcm)
         dvc = dr.select(hit, dvc_h, dvc)
-        result = result + _emitted(scene, cfg, lights, si, ray, prev_it, beta, dvcm, dvc, depth, active)
+        result = result + _emitted(
+            scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active
+        )
 
         active = hit & (depth < cfg.max_depth)
         if scalar_inactive(active):
-            return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, result, sampler, active
+            return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active
         bsdf = si.bsdf(ray)
         smooth = active & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
         result = result + _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, smooth)
-        n_conn = dr.minimum(n_light, mi.UInt32(max(cfg.max_depth - 1, 0)) - dr.minimum(depth, cfg.max_depth - 1))
-        result = result + _connect_light_vertices(
-            scene, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, smooth
+        # Light vertices y_i that make a path of k = i + depth + 1 <= bidir_depth edges.
+        k_max = max(cfg.bidir_depth - 1, 0)
+        n_conn = dr.minimum(n_light, mi.UInt32(k_max) - dr.minimum(depth, k_max))
+        result = result + _connect_one_light_vertex(
+            scene, sampler, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, smooth
         )
 
         bs, bsdf_weight = bsdf.sample(ctx_rad, si, sampler.next_1d(active), sampler.next_2d(active), active)
@@ -183,9 +195,11 @@ def trace_camera_subpaths(
         beta = dr.select(use_rr, beta * safe_rcp(q), beta)
 
         prev_it = mi.Interaction3f(si)
+        prev_pdf = bs.pdf
+        prev_delta = is_delta
         ray = si.spawn_ray(wo_world)
         pi = scene.ray_intersect_preliminary(ray, coherent=False, active=active)
-        return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, result, sampler, active
+        return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active
 
     state = (
         mi.UInt32(1),
@@ -195,9 +209,11 @@ def trace_camera_subpaths(
         dvcm,
         dvc,
         dr.zeros(mi.Interaction3f),
+        mi.Float(0.0),
+        mi.Bool(False),
         dr.zeros(mi.Spectrum),
         sampler,
         mi.Bool(active),
     )
     state = dr.while_loop(state, lambda *s: s[-1], body, label="bdpt camera subpaths")
-    return state[7]
+    return state[9]

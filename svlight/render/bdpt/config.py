@@ -7,19 +7,22 @@ from typing import Any
 
 import drjit as dr
 
-# max_depth = -1 means "unlimited with Russian roulette"; light subpaths are stored per
-# vertex, so an internal cap bounds memory. With albedo 0.8 the energy beyond 32 bounces
-# is 0.8^33 ≈ 0.06% of the total.
-UNLIMITED_DEPTH_CAP = 32
+# max_depth = -1 means unbounded paths ended by Russian roulette. Light subpaths are stored
+# per vertex, so only paths of up to ``bidir_depth`` edges use every bidirectional strategy;
+# longer ones are traced by the camera subpath alone (next-event estimation and emitter hits,
+# MIS between the two), which is unbiased at every depth and needs no store.
+UNBOUNDED = 2**31 - 1
+DEFAULT_BIDIR_DEPTH = 16
 
 
 @dataclass(frozen=True)
 class BDPTConfig:
-    max_depth: int  # longest path in edges (resolved: never -1)
+    max_depth: int  # longest path in edges (resolved: UNBOUNDED for -1)
     rr_depth: int
     hide_emitters: bool
     strategy: tuple[int, int] | None = None  # (s, t) to render alone, for debugging
     strategy_mis: bool = True  # with `strategy`: keep its MIS weight (else unweighted)
+    bidir_depth: int = DEFAULT_BIDIR_DEPTH  # longest path (edges) that uses all strategies
 
     @classmethod
     def from_properties(cls, props: Any) -> "BDPTConfig":
@@ -29,6 +32,9 @@ class BDPTConfig:
         s = int(props.get("strategy_s", -1))
         t = int(props.get("strategy_t", -1))
         strategy_mis = bool(props.get("strategy_mis", True))
+        bidir = int(props.get("bidir_depth", DEFAULT_BIDIR_DEPTH))
+        if bidir < 1:
+            raise ValueError("bdpt: 'bidir_depth' must be >= 1")
         if max_depth < -1:
             raise ValueError("bdpt: 'max_depth' must be -1 (unlimited) or >= 0")
         if rr_depth < 1:
@@ -39,17 +45,18 @@ class BDPTConfig:
                 raise ValueError("bdpt: the debug strategy needs strategy_s >= 0 and strategy_t >= 1")
             strategy = (s, t)
         return cls(
-            max_depth=UNLIMITED_DEPTH_CAP if max_depth == -1 else max_depth,
+            max_depth=UNBOUNDED if max_depth == -1 else max_depth,
             rr_depth=rr_depth,
             hide_emitters=hide,
             strategy=strategy,
             strategy_mis=strategy_mis,
+            bidir_depth=min(bidir, UNBOUNDED if max_depth == -1 else max(max_depth, 1)),
         )
 
     @property
     def light_vertices(self) -> int:
         """Stored light-subpath vertices y_1..y_n (y_0 on the light is never connected)."""
-        return max(self.max_depth - 1, 0)
+        return max(self.bidir_depth - 1, 0)
 
     def strategy_weight(self, s: Any, t: Any, w: Any) -> Any:
         """The factor a contribution of strategy (s, t) with MIS weight ``w`` enters with."""

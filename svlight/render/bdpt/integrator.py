@@ -10,8 +10,10 @@ with the recursive weights of Georgiev 2012).
 Properties:
 
 - ``max_depth`` (int, -1): longest path in edges as in Mitsuba's ``path``; -1 means
-  unlimited with Russian roulette, capped internally at
-  :data:`~svlight.render.bdpt.config.UNLIMITED_DEPTH_CAP` edges.
+  unbounded, paths end by Russian roulette only.
+- ``bidir_depth`` (int, 16): paths of up to this many edges use every strategy; longer
+  ones (rare: Russian roulette) use only s = 0 and s = 1 of the camera subpath, MIS-weighted
+  between the two as in ``path``. Unbiased at every length; it bounds the light-vertex store.
 - ``rr_depth`` (int, 5): subpath depth at which Russian roulette starts.
 - ``hide_emitters`` (bool, false): directly visible emitters render black.
 - ``strategy_s``, ``strategy_t`` (int, -1): debug, render only strategy (s, t);
@@ -64,7 +66,10 @@ class BDPTIntegrator(mi.SamplingIntegrator):
 
     def to_string(self) -> str:
         c = self.config
-        return f"BDPTIntegrator[max_depth={c.max_depth}, rr_depth={c.rr_depth}, hide_emitters={c.hide_emitters}]"
+        return (
+            f"BDPTIntegrator[max_depth={c.max_depth}, bidir_depth={c.bidir_depth}, "
+            f"rr_depth={c.rr_depth}, hide_emitters={c.hide_emitters}]"
+        )
 
 
 def _scalar_int(value: Any) -> int:
