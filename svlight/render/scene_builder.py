@@ -20,6 +20,7 @@ import mitsuba as mi
 import numpy as np
 
 from svlight.render.envmap import environment_emitter_dict
+from svlight.render.portal_emitter import with_window_portals
 from svlight.scenes.record import SceneRecord, Shape
 
 _SHAPE_PREFIX = "shape_"
@@ -75,8 +76,12 @@ def mitsuba_scene_dict(
     environment: dict[str, Any] | None = None,
     integrator: dict[str, Any] | None = None,
     sensors: Sequence[dict[str, Any]] = (),
+    portals: bool = False,
 ) -> dict[str, Any]:
     """The ``mi.load_dict`` dict of a record: meshes, emitters, environment, integrator, sensors.
+
+    ``portals``: the environment is sampled through the record's windows
+    (``svlight.render.portal_emitter``; unchanged without windows).
 
     ``emission_scale`` multiplies each shape's emission (length = number of shapes);
     ``removed`` shape indices are left out entirely; sensors keep their order
@@ -94,6 +99,8 @@ def mitsuba_scene_dict(
         scene[shape_id(i)] = shape_mesh(i, shape, np.asarray(shape.emission, np.float64) * scale[i])
     if environment is not None:
         scene["environment"] = environment_emitter_dict(environment)
+        if portals:
+            scene["environment"] = with_window_portals(scene["environment"], record, dropped)
     for j, sensor in enumerate(sensors):
         scene[f"sensor_{j:03d}"] = sensor
     return scene
@@ -107,6 +114,7 @@ def build_scene(
     environment: dict[str, Any] | None = None,
     integrator: dict[str, Any] | None = None,
     sensors: Sequence[dict[str, Any]] = (),
+    portals: bool = False,
 ) -> mi.Scene:
     """Load ``mitsuba_scene_dict(...)`` with ``optimize=False`` (bit-identical renders)."""
     d = mitsuba_scene_dict(
@@ -116,5 +124,6 @@ def build_scene(
         environment=environment,
         integrator=integrator,
         sensors=sensors,
+        portals=portals,
     )
     return mi.load_dict(d, optimize=False)

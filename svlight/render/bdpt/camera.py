@@ -56,7 +56,8 @@ def _emitted(scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, d
     p_nee_area = safe_div(p_nee * cos_in, dr.square(si.t))
     s_area = mis(p_nee_area) * dvcm + mis(p_sel * p_pos * cos_in / dr.pi) * dvc
     # Emitter at infinity: directions in solid angle, emission adds the disk density.
-    s_env = mis(p_nee) * dvcm + mis(p_nee * lights.disk_pdf) * dvc
+    env = has_em & lnot(hit)
+    s_env = mis(p_nee) * dvcm + mis(lights.infinite_emission_density(p_nee, prev_it.p, ray.d, env)) * dvc
     w = weight(dr.select(hit, s_area, s_env))
     # Beyond bidir_depth only s = 0 and s = 1 exist (no NEE after a delta lobe).
     w_uni = dr.select(prev_delta, 1.0, _unidirectional_weight(prev_pdf, p_nee))
@@ -87,7 +88,8 @@ def _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, a
     p_pos = emitter.get_shape().pdf_position(ps, area) if not scalar_inactive(area) else 0.0
     p_sel = emitter.sampling_weight() * lights.selection_norm
     # Density of a light subpath emitting from this point towards z (solid angle · area).
-    p_emission = dr.select(is_inf, ds.pdf * lights.disk_pdf, p_sel * p_pos * cos_light / dr.pi)
+    p_inf = lights.infinite_emission_density(ds.pdf, si.p, ds.d, act & is_inf)
+    p_emission = dr.select(is_inf, p_inf, p_sel * p_pos * cos_light / dr.pi)
     s_light = dr.select(ds.delta, 0.0, mis(safe_div(pdf_fwd, ds.pdf)))
     ratio_cam = safe_div(p_emission * abs_dot(si.n, ds.d), ds.pdf * cos_light)
     w = weight(s_light, side_sum(ratio_cam, dvcm, dvc, pdf_rev))

@@ -2,8 +2,12 @@
 
 Light subpaths start on an area emitter (uniform position from the emitter's shape,
 cosine-weighted direction) or, for emitters at infinity (envmap, constant, sunsky), with
-a direction sampled like next-event estimation samples it and a point on the disk of the
-scene's bounding sphere facing that direction (parallel rays). Every surface vertex y_i
+a direction from the environment's own distribution and a point on the disk of the
+scene's bounding sphere facing that direction (parallel rays). An environment seen through
+window portals (``svlight.render.portal_emitter``) starts its subpaths on the windows
+instead: a uniform point on the openings, kept if the ray back out to the sky is free;
+the emission density of such a ray is that of its line through all the windows it crosses
+(``svlight.render.portals``). Every surface vertex y_i
 (i ≥ 1) is stored for the camera pass and connected to the sensor (strategy s = i + 1,
 t = 1), splatting onto the film (see ``splats``).
 """
@@ -28,6 +32,7 @@ from svlight.render.bdpt.bsdf import (
 )
 from svlight.render.bdpt.config import BDPTConfig
 from svlight.render.bdpt.mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
+from svlight.render.portal_emitter import is_portal_environment
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,7 @@ class LightSampling:
     center: tuple[float, float, float]  # bounding sphere of the scene
     radius: float
     selection_norm: float  # emitter selection pmf = sampling_weight * selection_norm
+    portal: Any = None  # the scene's PortalEnvironment, if its environment has one
 
     @property
     def disk_pdf(self) -> float:
@@ -49,7 +55,22 @@ class LightSampling:
         radius = max(float(sphere.radius), 1e-3) * 1.01  # the disk must clear all geometry
         total = sum(float(e.sampling_weight()) for e in scene.emitters())
         c = sphere.center
-        return cls((float(c[0]), float(c[1]), float(c[2])), radius, 1.0 / total if total > 0 else 0.0)
+        portal = next((e for e in scene.emitters() if is_portal_environment(e)), None)
+        return cls((float(c[0]), float(c[1]), float(c[2])), radius, 1.0 / total if total > 0 else 0.0, portal)
+
+    def infinite_emission_density(self, p_nee: Any, o: Any, d: Any, active: Any) -> Any:
+        """Selection × direction × line density of a light subpath from infinity along -d to ``o``.
+
+        ``p_nee``: next-event density of d at ``o`` (selection included), which is the
+        direction density of the bounding-sphere disk start.
+        """
+        if self.portal is None:
+            return p_nee * self.disk_pdf
+        ds = dr.zeros(mi.DirectionSample3f)
+        ds.d = d
+        p_dir = self.portal.env.pdf_direction(dr.zeros(mi.Interaction3f), ds, active)
+        _, line = self.portal.portals.densities(o, d, active)
+        return float(self.portal.sampling_weight()) * self.selection_norm * p_dir * line
 
 
 def _gather_emitter(scene: mi.Scene, idx: Any, active: Any) -> Any:
@@ -70,6 +91,8 @@ class _Origin:
     dvc: Any
     ps: Any = None  # area emitters: the sampled point
     p_emit: Any = None  # area emitters: selection × area density of that point
+    d_env: Any = None  # portals: direction towards the environment
+    p_dir: Any = None  # portals: its density
 
 
 def _area_origin(emitter, sel_weight, u_reused, u_pos, u_dir, time, active) -> _Origin:
@@ -99,6 +122,37 @@ def _infinite_origin(emitter, sel_weight, u_pos, u_dir, time, lights: LightSampl
     return _Origin(
         origin, -ds.d, dr.zeros(mi.Color0f), beta, 1.0 / mis(lights.disk_pdf), safe_rcp(mis(lights.disk_pdf * p_emit))
     )
+
+
+def _portal_origin(scene, portal, sel_weight, u_pos, u_dir, time, active) -> _Origin:
+    """Direction from the environment's distribution, then a uniform point on the windows.
+
+    ``beta`` and the MIS quantities still miss the line density and the next-event density
+    at the first hit; ``_finish_portal_origin`` adds them.
+    """
+    it = dr.zeros(mi.Interaction3f)
+    it.time = time
+    ds, dir_weight = portal.env.sample_direction(it, u_dir, active)
+    y, _ = portal.portals.sample(u_pos, active)
+    free = active & lnot(scene.ray_test(mi.Ray3f(y, ds.d, time), active))
+    beta = dr.select(free, dir_weight * sel_weight, 0.0)
+    return _Origin(y, -ds.d, dr.zeros(mi.Color0f), beta, 0.0, 0.0, d_env=ds.d, p_dir=ds.pdf)
+
+
+def _finish_portal_origin(portal, lights: LightSampling, origin: _Origin, si1, active):
+    """(beta, dvcm before the first-hit factor, dvc) of a portal start whose first hit is ``si1``."""
+    p_portal, line = portal.portals.densities(si1.p, origin.d_env, active)
+    ds = dr.zeros(mi.DirectionSample3f)
+    ds.d = origin.d_env
+    p_env = portal.env.pdf_direction(dr.zeros(mi.Interaction3f), ds, active)
+    p_nee = portal.env_fraction * p_env + (1.0 - portal.env_fraction) * p_portal  # as pdf_direction
+    p_sel = float(portal.sampling_weight()) * lights.selection_norm
+    beta = origin.beta * safe_rcp(line)
+    # As for the disk start, with the disk density replaced by the line density and the
+    # next-event density of this direction at y1 no longer equal to the emission's.
+    dvcm = mis(safe_div(p_nee, origin.p_dir * line))
+    dvc = safe_rcp(mis(line * p_sel * origin.p_dir))
+    return beta, dvcm, dvc
 
 
 def _area_nee_ratio(scene, emitter, origin: _Origin, si1, time, active) -> Any:
@@ -138,7 +192,12 @@ def _sample_origin(scene: mi.Scene, sampler: mi.Sampler, time: Any, lights: Ligh
     fin = active & lnot(is_inf)
     inf = active & is_inf
     area = _area_origin(emitter, sel_weight, u_reused, u_pos, u_dir, time, fin) if jit or fin else None
-    infinite = _infinite_origin(emitter, sel_weight, u_pos, u_dir, time, lights, inf) if jit or inf else None
+    if lights.portal is not None and jit:
+        infinite = _portal_origin(scene, lights.portal, sel_weight, u_pos, u_dir, time, inf)
+    elif jit or inf:
+        infinite = _infinite_origin(emitter, sel_weight, u_pos, u_dir, time, lights, inf)
+    else:
+        infinite = None
     if jit:
         def pick(a, b):
             return dr.select(is_inf, a, b)
@@ -157,14 +216,20 @@ def _sample_origin(scene: mi.Scene, sampler: mi.Sampler, time: Any, lights: Ligh
     active = active & (dr.max(org.beta) > 0)
     pi = scene.ray_intersect_preliminary(ray, coherent=False, active=active)
     active = active & pi.is_valid()
-    dvcm = org.dvcm
+    dvcm, dvc, beta = org.dvcm, org.dvc, org.beta
     if jit or (active and fin):
         si1 = pi.compute_surface_interaction(ray, si_flags(), active)
         ratio = _area_nee_ratio(scene, emitter, area, si1, time, fin & active)
+        if lights.portal is not None:
+            p_beta, p_dvcm, p_dvc = _finish_portal_origin(lights.portal, lights, infinite, si1, inf & active)
+            beta = dr.select(is_inf, p_beta, beta)
+            dvcm = dr.select(is_inf, p_dvcm, dvcm)
+            dvc = dr.select(is_inf, p_dvc, dvc)
+            active = active & (dr.max(beta) > 0)
         dvcm = dr.select(is_inf, safe_div(dvcm, mis(dr.square(pi.t))), dvcm * ratio)
     elif inf and active:
         dvcm = safe_div(dvcm, mis(dr.square(pi.t)))
-    return ray, pi, org.beta, dvcm, org.dvc, active
+    return ray, pi, beta, dvcm, dvc, active
 
 
 def _splat_to_sensor(

@@ -1,0 +1,174 @@
+"""An environment emitter sampled through window portals (a Mitsuba emitter written in Python).
+
+``portal_environment`` wraps the scene's environment (``envmap``, ``constant`` or
+``sunsky``) and radiates exactly what it does; only next-event estimation changes. A
+direction is sampled from a one-sample mixture: with probability ``env_fraction`` from the
+environment's own distribution (it finds a sun behind a window), otherwise through a
+uniform point on the window openings (``svlight.render.portals``), which sends the samples
+of a room lit by a sky where light can enter instead of at the walls. The mixture's density
+is exact for every direction, including directions that miss the windows (portal part
+zero) and directions through several windows (all crossings summed), so ``path`` stays
+unbiased with any MIS weight. BDPT starts its light subpaths on the portals too
+(``svlight.render.bdpt.light``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+
+from svlight.render.portals import PortalGeometry, window_triangles
+from svlight.scenes.record import SceneRecord
+
+DEFAULT_ENV_FRACTION = 0.25  # share of NEE samples drawn from the environment's own distribution
+
+
+def _portal_environment_type() -> type:
+    """The emitter class for the active variant (``mi.Emitter`` differs per variant)."""
+
+    class PortalEnvironment(mi.Emitter):
+        """Environment emitter ``env`` with next-event estimation through ``portals`` (JIT variants)."""
+
+        is_portal_environment = True
+
+        def __init__(
+            self,
+            env: mi.Emitter,
+            portals: PortalGeometry,
+            far: float,
+            env_fraction: float = DEFAULT_ENV_FRACTION,
+            props: mi.Properties | None = None,
+        ) -> None:
+            super().__init__(props if props is not None else mi.Properties())
+            if not mi.has_flag(env.flags(), mi.EmitterFlags.Infinite):
+                raise ValueError(f"portal environment: {env.class_().name()} is not an emitter at infinity")
+            if not 0.0 <= env_fraction < 1.0:
+                raise ValueError(f"portal environment: env_fraction {env_fraction} outside [0, 1)")
+            self.env = env
+            self.portals = portals
+            self.far = float(far)  # beyond all geometry from any point inside it (shadow rays)
+            self.env_fraction = float(env_fraction)
+            self.m_flags = int(env.flags())
+
+        # -- next-event estimation -----------------------------------------------------------
+        def _mixture_pdf(self, ref: Any, d: Any, active: Any) -> Any:
+            ds = dr.zeros(mi.DirectionSample3f)
+            ds.d = d
+            p_env = self.env.pdf_direction(ref, ds, active)
+            p_portal, _ = self.portals.densities(ref.p, d, active)
+            return self.env_fraction * p_env + (1.0 - self.env_fraction) * p_portal
+
+        def sample_direction(self, ref: mi.Interaction3f, sample: mi.Point2f, active: Any = True):
+            f = self.env_fraction
+            use_env = sample.x < f
+            # Reuse the first dimension for both branches (stretched back onto [0, 1)).
+            u_env = mi.Point2f(sample.x / f if f > 0 else 0.0, sample.y)
+            u_sel = (sample.x - f) / (1.0 - f)
+            ds_env, _ = self.env.sample_direction(ref, u_env, active & use_env)
+            y, _ = self.portals.sample(mi.Point2f(u_sel, sample.y), active & ~use_env)
+            to_y = y - ref.p
+            d_portal = dr.normalize(to_y)
+            d = dr.select(use_env, ds_env.d, d_portal)
+
+            pdf = self._mixture_pdf(ref, d, active)
+            ds = dr.zeros(mi.DirectionSample3f)
+            ds.d = d
+            ds.p = ref.p + d * self.far
+            ds.n = -d
+            ds.dist = self.far
+            ds.time = ref.time
+            ds.pdf = pdf
+            ds.delta = mi.Bool(False)
+            ds.emitter = mi.EmitterPtr(self)
+            le = self._radiance(ref, d, active)
+            ok = active & (pdf > 0)
+            weight = dr.select(ok, le / dr.select(ok, pdf, 1.0), 0.0)
+            ds.pdf = dr.select(ok, pdf, 0.0)
+            return ds, weight
+
+        def pdf_direction(self, ref: mi.Interaction3f, ds: mi.DirectionSample3f, active: Any = True):
+            return self._mixture_pdf(ref, ds.d, active)
+
+        def eval_direction(self, ref: mi.Interaction3f, ds: mi.DirectionSample3f, active: Any = True):
+            return self._radiance(ref, ds.d, active)
+
+        def _radiance(self, ref: Any, d: Any, active: Any) -> Any:
+            # As an escaping ray sees it: envmap's eval_direction reads more of ds than d.
+            si = dr.zeros(mi.SurfaceInteraction3f)
+            si.wi = -d
+            si.time = ref.time
+            si.wavelengths = ref.wavelengths
+            return self.env.eval(si, active)
+
+        # -- emission seen by escaping rays --------------------------------------------------
+        def eval(self, si: mi.SurfaceInteraction3f, active: Any = True):
+            return self.env.eval(si, active)
+
+        def sample_wavelengths(self, si: mi.SurfaceInteraction3f, sample: Any, active: Any = True):
+            return self.env.sample_wavelengths(si, sample, active)
+
+        def pdf_wavelengths(self, wavelengths: Any, active: Any = True):
+            return self.env.pdf_wavelengths(wavelengths, active)
+
+        # -- not provided: zero weight / density ----------------------------------------------
+        # Dr.Jit traces every emitter of a vectorised call, so these must run; nothing samples
+        # them for real: svlight's bdpt starts light subpaths on the portals itself (it needs the
+        # scene for the visibility test back out to the sky), and Mitsuba's own light tracers
+        # (ptracer) would see this environment as black.
+        def sample_ray(self, time, sample1, sample2, sample3, active=True):
+            return dr.zeros(mi.Ray3f), dr.zeros(mi.Spectrum)
+
+        def sample_position(self, time, sample, active=True):
+            return dr.zeros(mi.PositionSample3f), dr.zeros(mi.Float)
+
+        def pdf_position(self, ps, active=True):
+            return dr.zeros(mi.Float)
+
+        def bbox(self) -> mi.ScalarBoundingBox3f:
+            return mi.ScalarBoundingBox3f()
+
+        def traverse(self, callback: Any) -> None:
+            pass
+
+        def parameters_changed(self, keys: Any) -> None:
+            pass
+
+        def to_string(self) -> str:
+            return (
+                f"PortalEnvironment[env={self.env.class_().name()}, portals={self.portals.count} triangles, "
+                f"area={self.portals.total_area:.3g} m², env_fraction={self.env_fraction}]"
+            )
+
+    return PortalEnvironment
+
+
+def portal_environment(
+    env_dict: dict[str, Any], triangles: np.ndarray, far: float, env_fraction: float = DEFAULT_ENV_FRACTION
+) -> mi.Emitter:
+    """A ``PortalEnvironment`` around the emitter ``env_dict`` loads to, for scene dicts."""
+    return _portal_environment_type()(mi.load_dict(env_dict), PortalGeometry(triangles), far, env_fraction)
+
+
+def is_portal_environment(emitter: Any) -> bool:
+    """True for the emitters ``portal_environment`` makes (whatever the variant)."""
+    return bool(getattr(emitter, "is_portal_environment", False))
+
+
+def with_window_portals(
+    env_dict: dict[str, Any], record: SceneRecord, removed: Iterable[int] = (), env_fraction: float = DEFAULT_ENV_FRACTION
+) -> Any:
+    """The environment seen through ``record``'s windows; ``env_dict`` itself where it has none.
+
+    The scalar variant keeps ``env_dict`` too (portal sampling is written for JIT arrays);
+    either way the image converges to the same values, portals only lower the noise.
+    """
+    triangles = window_triangles(record, removed)
+    if len(triangles) == 0 or not dr.is_jit_v(mi.Float):
+        return env_dict
+    lo, hi = record.bbox()
+    far = 2.0 * float(np.linalg.norm(np.asarray(hi, np.float64) - np.asarray(lo, np.float64))) + 1.0
+    return portal_environment(env_dict, triangles, far, env_fraction)
