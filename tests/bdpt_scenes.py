@@ -128,11 +128,39 @@ def _window_room_shapes(rho: float = 0.6) -> dict[str, Any]:
     }
 
 
-def window_room(integrator: dict[str, Any], res: int = 8, env: str = "constant", pane: bool = False) -> mi.Scene:
+# The window hole of _window_room_shapes as two triangles (for portals).
+WINDOW_TRIANGLES = (
+    ((1.0, 0.0, -0.3), (1.0, 0.0, 0.3), (1.0, 0.6, 0.3)),
+    ((1.0, 0.0, -0.3), (1.0, 0.6, 0.3), (1.0, 0.6, -0.3)),
+)
+
+
+def sun_sky(h: int = 32) -> Any:
+    """A latlong sky of radiance 1 with a small bright sun that shines in through the window."""
+    import numpy as np
+
+    from svlight.render.envmap import environment_emitter_dict
+
+    data = np.ones((h, 2 * h, 3), np.float32)
+    row, col = int(h * 70 / 180), 2 * h // 4 + 1  # ~20° above the horizon, towards +X
+    data[row - 1 : row + 1, col - 1 : col + 1] = 300.0
+    return environment_emitter_dict({"type": "latlong", "data": data})
+
+
+def window_room(
+    integrator: dict[str, Any],
+    res: int = 8,
+    env: str = "constant",
+    pane: bool = False,
+    portals: bool = False,
+    probe: bool = False,
+) -> mi.Scene:
     """Room lit only through a small window by an environment.
 
-    ``env``: "constant", "sunsky" (sky only, Y-up) or the path of a latlong HDR file
-    (``envmap``); ``pane``: a ``thindielectric`` pane fills the window.
+    ``env``: "constant", "sunsky" (sky only, Y-up), "sun" (``sun_sky``) or the path of a
+    latlong HDR file (``envmap``); ``pane``: a ``thindielectric`` pane fills the window;
+    ``portals``: the environment is sampled through the window (``portal_emitter``);
+    ``probe``: a cubemap probe (``batch`` sensor) in the room instead of the camera.
     """
     shapes = _window_room_shapes()
     if env == "constant":
@@ -143,11 +171,20 @@ def window_room(integrator: dict[str, Any], res: int = 8, env: str = "constant",
             "sun_scale": 0.0,
             "to_world": mi.ScalarTransform4f().rotate([1, 0, 0], -90.0),
         }
+    elif env == "sun":
+        shapes["env"] = sun_sky()
     else:
         shapes["env"] = {"type": "envmap", "filename": env}
+    if portals:
+        from svlight.render.portal_emitter import portal_environment
+
+        shapes["env"] = portal_environment(shapes["env"], WINDOW_TRIANGLES, far=10.0)
     if pane:
         shapes["pane"] = _rect((1.0, 0.3, 0), (0.3, 0.3), ((0, 1, 0), -90.0), {"type": "thindielectric"})
-    sensor = perspective((-0.8, -0.2, 0.8), (1.0, -0.3, -0.6), res, fov=70.0)
+    if probe:
+        sensor = cubemap_sensor((-0.2, -0.3, 0.1), res)
+    else:
+        sensor = perspective((-0.8, -0.2, 0.8), (1.0, -0.3, -0.6), res, fov=70.0)
     return _scene(integrator, sensor, shapes)
 
 

@@ -98,7 +98,8 @@ def test_sampled_directions_carry_the_density_pdf_direction_reports() -> None:
     assert np.allclose(np.array(weight)[0], le / pdf, rtol=1e-4)
     # The mixture is a density over the sphere: E_uniform[pdf] · 4π = 1.
     du = dr.zeros(mi.DirectionSample3f, n)
-    du.d = mi.warp.square_to_uniform_sphere(mi.Point2f(rng.random(n).astype(np.float32), rng.random(n).astype(np.float32)))
+    u2 = mi.Point2f(rng.random(n).astype(np.float32), rng.random(n).astype(np.float32))
+    du.d = mi.warp.square_to_uniform_sphere(u2)
     values = np.array(emitter.pdf_direction(it, du)) * 4 * np.pi
     assert abs(values.mean() - 1.0) <= 4 * values.std() / np.sqrt(n)
 
@@ -128,3 +129,31 @@ def test_bdpt_light_subpaths_from_the_portals_agree_with_path() -> None:
     plain = _face_renders(record, env, "path", False, range(10))
     bdpt = _face_renders(record, env, "bdpt", True, range(200, 210))
     _assert_faces_agree(bdpt, plain)
+
+
+_PROCESS_SCRIPT = """
+import sys
+import numpy as np
+sys.path.insert(0, sys.argv[2])
+from render_scenes import use_render_variant
+use_render_variant()
+import mitsuba as mi
+from test_render_portal_emitter import _face_renders, sky_with_sun, window_room
+out = {"path": _face_renders(window_room(), sky_with_sun(), "path", True, [5], n=4, spp=16)}
+np.savez(sys.argv[1], **out)
+"""
+
+
+def test_portal_renders_are_bit_identical_across_processes(tmp_path) -> None:
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    runs = []
+    for name in ("a", "b"):
+        out = tmp_path / f"{name}.npz"
+        subprocess.run([sys.executable, "-c", _PROCESS_SCRIPT, str(out), str(Path(__file__).parent)], check=True,
+                       timeout=300)
+        with np.load(out) as f:
+            runs.append({k: f[k] for k in f.files})
+    assert runs[0]["path"].tobytes() == runs[1]["path"].tobytes()

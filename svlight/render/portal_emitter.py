@@ -24,7 +24,9 @@ import numpy as np
 from svlight.render.portals import PortalGeometry, window_triangles
 from svlight.scenes.record import SceneRecord
 
-DEFAULT_ENV_FRACTION = 0.25  # share of NEE samples drawn from the environment's own distribution
+# Share of NEE samples drawn from the environment's own distribution: one-sample MIS of the
+# two, so the variance is at most 1 / share times that of either strategy alone.
+DEFAULT_ENV_FRACTION = 0.5
 
 
 def _portal_environment_type() -> type:
@@ -159,7 +161,10 @@ def is_portal_environment(emitter: Any) -> bool:
 
 
 def with_window_portals(
-    env_dict: dict[str, Any], record: SceneRecord, removed: Iterable[int] = (), env_fraction: float = DEFAULT_ENV_FRACTION
+    env_dict: dict[str, Any],
+    record: SceneRecord,
+    removed: Iterable[int] = (),
+    env_fraction: float = DEFAULT_ENV_FRACTION,
 ) -> Any:
     """The environment seen through ``record``'s windows; ``env_dict`` itself where it has none.
 
