@@ -3,9 +3,10 @@
 For each scene: a high-sample ``path`` reference; the samples/s of each method (median of a
 few timed renders after a warm-up that compiles the kernels); then, at equal render time,
 the MSE against the reference (median over seeds). Efficiency = 1 / (MSE · time), printed
-relative to plain ``path`` in the same run (> 1: better than ``path``). Portal variants
+relative to plain ``path`` in the same run (> 1: better than ``path``), once by pixel MSE and,
+for probes, once by the RMS relative error of the six face means (what low-order SH keep). Portal variants
 (``+portal``) run only on the window-lit scenes. Run: ``python benchmarks/bench_bdpt.py``
-(``--quick`` for a shorter run with fewer scenes).
+(``--quick`` for a shorter run with fewer scenes, or name the scenes to run).
 """
 
 from __future__ import annotations
@@ -27,15 +28,40 @@ from svlight.render.bdpt import register_bdpt  # noqa: E402
 
 register_bdpt()
 
+def house_probe(integrator: dict, res: int, portals: bool, lamps: bool = True) -> mi.Scene:
+    """A procedural house under a sunsky panorama (daylight scale 30 as the pipeline's default),
+    probe at 1.2 m in the middle of a room with a window; ``lamps`` False: daylight only."""
+    from svlight.render.panorama import sunsky_panorama
+    from svlight.render.scene_builder import build_scene
+    from svlight.render.sensors import cubemap_sensor
+    from svlight.scenes.procedural import generate_house
+
+    record = generate_house("bench_house", seed=3)
+    pano, _ = sunsky_panorama(np.random.default_rng(3), 64, 128)
+    room = record.rooms[next(s.room for s in record.shapes if s.is_window and s.room >= 0)]
+    lo, hi = np.asarray(room.bbox_min), np.asarray(room.bbox_max)
+    position = np.array([(lo[0] + hi[0]) / 2, 1.2, (lo[2] + hi[2]) / 2])
+    return build_scene(
+        record,
+        emission_scale=None if lamps else np.zeros(len(record.shapes)),
+        environment={"type": "latlong", "data": pano, "scale": 30.0},
+        integrator=integrator,
+        sensors=[cubemap_sensor(position, np.eye(3), res, 16)],
+        portals=portals,
+    )
+
+
 # name: (builder(integrator, res, portals), resolution, reference spp, window-lit)
 SCENES = {
     "window_room": (lambda i, r, p: scenes.window_room(i, r, portals=p), 16, 32768, True),
     "window_probe_sky": (lambda i, r, p: scenes.window_room(i, r, portals=p, probe=True), 8, 32768, True),
     "window_probe_sun": (lambda i, r, p: scenes.window_room(i, r, env="sun", portals=p, probe=True), 8, 32768, True),
+    "house_daylight": (lambda i, r, p: house_probe(i, r, p, lamps=False), 8, 8192, True),
+    "house_lamps_day": (house_probe, 8, 8192, True),
     "probe_under_table": (lambda i, r, p: scenes.probe_under_table(i, r), 12, 8192, False),
     "open_bright_room": (lambda i, r, p: scenes.open_bright_room(i, r), 16, 16384, False),
 }
-QUICK = ("window_probe_sky", "window_probe_sun", "probe_under_table")
+QUICK = ("window_probe_sky", "window_probe_sun", "house_daylight")
 METHODS = {  # label: (integrator dict, portals)
     "path": ({"type": "path", "max_depth": -1}, False),
     "path+portal": ({"type": "path", "max_depth": -1}, True),
@@ -43,7 +69,7 @@ METHODS = {  # label: (integrator dict, portals)
     "bdpt+portal": ({"type": "bdpt", "max_depth": -1}, True),
 }
 EQUAL_TIME_S = 1.0
-REPEATS = 3
+REPEATS = 5
 
 
 def _render(scene: mi.Scene, spp: int, seed: int) -> tuple[np.ndarray, float]:
@@ -57,10 +83,21 @@ def _samples_per_second(scene: mi.Scene, pixels: int, spp: int) -> float:
     return statistics.median(pixels * spp / _render(scene, spp, 1 + r)[1] for r in range(REPEATS))
 
 
+def _face_error(img: np.ndarray, reference: np.ndarray) -> float:
+    """RMS relative error of the 6 face means of a cubemap film (the low-order SH a probe keeps)."""
+    def faces(a: np.ndarray) -> np.ndarray:
+        n = a.shape[0]
+        return a[..., :3].reshape(n, 6, n, 3).mean(axis=(0, 2, 3))
+
+    ref = faces(reference)
+    return float(np.sqrt(np.mean(((faces(img) - ref) / ref) ** 2)))
+
+
 def bench_scene(name: str) -> dict[str, dict[str, float]]:
     build, res, ref_spp, windowed = SCENES[name]
     reference, _ = _render(build(METHODS["path"][0], res, False), ref_spp, 12345)
     pixels = reference.shape[0] * reference.shape[1]
+    cubemap = reference.shape[1] == 6 * reference.shape[0]
     out: dict[str, dict[str, float]] = {}
     for label, (integrator, portals) in METHODS.items():
         if portals and not windowed:
@@ -68,26 +105,40 @@ def bench_scene(name: str) -> dict[str, dict[str, float]]:
         scene = build(integrator, res, portals)
         rate = _samples_per_second(scene, pixels, 16)
         spp = max(1, round(rate * EQUAL_TIME_S / pixels))
-        mses, times = [], []
+        mses, face2, times = [], [], []
         for seed in range(REPEATS):
             img, dt = _render(scene, spp, 100 + seed)
             mses.append(float(np.mean((img - reference) ** 2)))
+            face2.append(_face_error(img, reference) ** 2 if cubemap else float("nan"))
             times.append(dt)
-        out[label] = {"rate": rate, "spp": spp, "time": statistics.median(times), "mse": statistics.median(mses)}
+        out[label] = {
+            "rate": rate,
+            "spp": spp,
+            "time": statistics.median(times),
+            "mse": statistics.median(mses),
+            "face": float(np.sqrt(np.mean(face2))),
+        }
     base = out["path"]
     for r in out.values():
         r["eff"] = (base["mse"] * base["time"]) / (r["mse"] * r["time"])
+        r["eff_face"] = (base["face"] ** 2 * base["time"]) / (r["face"] ** 2 * r["time"])
     return out
 
 
 def main(argv: list[str]) -> None:
-    names = QUICK if "--quick" in argv else tuple(SCENES)
+    chosen = [a for a in argv if a in SCENES]
+    names = chosen or (QUICK if "--quick" in argv else tuple(SCENES))
     t0 = time.perf_counter()
     print(f"equal time target {EQUAL_TIME_S:.1f} s per render, medians over {REPEATS} repeats")
-    print(f"{'scene':18s} {'method':12s} {'Ms/s':>7s} {'spp':>6s} {'MSE':>10s} {'eff/path':>8s}")
+    print("eff/path: equal-time efficiency relative to plain path, by pixel MSE and by the face-mean error")
+    print(f"{'scene':18s} {'method':12s} {'Ms/s':>7s} {'spp':>6s} {'MSE':>10s} {'eff/path':>8s} {'face err':>8s} {'eff/path':>8s}")
     for name in names:
         for label, r in bench_scene(name).items():
-            print(f"{name:18s} {label:12s} {r['rate'] / 1e6:7.3f} {r['spp']:6d} {r['mse']:10.3e} {r['eff']:8.2f}")
+            print(
+                f"{name:18s} {label:12s} {r['rate'] / 1e6:7.3f} {r['spp']:6d} {r['mse']:10.3e} {r['eff']:8.2f} "
+                f"{r['face']:8.4f} {r['eff_face']:8.2f}",
+                flush=True,
+            )
     print(f"total {time.perf_counter() - t0:.0f} s")
 
 

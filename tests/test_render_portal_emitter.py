@@ -10,7 +10,14 @@ mi = pytest.importorskip("mitsuba")
 import drjit as dr  # noqa: E402
 
 from svlight.render.integrators import integrator_dict  # noqa: E402
-from svlight.render.portal_emitter import is_portal_environment, portal_environment, with_window_portals  # noqa: E402
+from svlight.render.portal_emitter import (  # noqa: E402
+    ENV_FRACTION_RANGE,
+    auto_env_fraction,
+    is_portal_environment,
+    peak_power_share,
+    portal_environment,
+    with_window_portals,
+)
 from svlight.render.scene_builder import build_scene  # noqa: E402
 from svlight.render.sensors import cubemap_sensor  # noqa: E402
 from svlight.scenes.record import Room, SceneRecord  # noqa: E402
@@ -77,6 +84,20 @@ def test_builder_wraps_the_environment_only_with_windows() -> None:
     no_windows = SceneRecord("x", "procedural", window_room().shapes[:5])
     assert with_window_portals({"type": "constant"}, no_windows) == {"type": "constant"}
     assert not any(is_portal_environment(e) for e in build_scene(window_room(), environment=env).emitters())
+
+
+def test_environment_share_follows_the_power_in_a_sun() -> None:
+    from svlight.render.envmap import environment_emitter_dict
+
+    flat = mi.load_dict({"type": "constant"})
+    sunny = mi.load_dict(environment_emitter_dict(sky_with_sun()))
+    data = sky_with_sun()["data"]
+    sun_power = (data > 1).any(-1).sum() * 199.0  # the patch's excess over the sky, per texel
+    # Solid angles differ per row; near the horizon they are about equal, so the pixel ratio holds.
+    expected = sun_power / (sun_power + data.shape[0] * data.shape[1])
+    assert peak_power_share(flat) == 0.0
+    assert abs(peak_power_share(sunny) - expected) < 0.1, (peak_power_share(sunny), expected)
+    assert auto_env_fraction(flat) == ENV_FRACTION_RANGE[0]
 
 
 def test_sampled_directions_carry_the_density_pdf_direction_reports() -> None:

@@ -3,7 +3,8 @@
 ``portal_environment`` wraps the scene's environment (``envmap``, ``constant`` or
 ``sunsky``) and radiates exactly what it does; only next-event estimation changes. A
 direction is sampled from a one-sample mixture: with probability ``env_fraction`` from the
-environment's own distribution (it finds a sun behind a window), otherwise through a
+environment's own distribution (it finds a sun behind a window; by default the share of the
+environment's power in its peaks, see ``auto_env_fraction``), otherwise through a
 uniform point on the window openings (``svlight.render.portals``), which sends the samples
 of a room lit by a sky where light can enter instead of at the walls. The mixture's density
 is exact for every direction, including directions that miss the windows (portal part
@@ -24,9 +25,30 @@ import numpy as np
 from svlight.render.portals import PortalGeometry, window_triangles
 from svlight.scenes.record import SceneRecord
 
-# Share of NEE samples drawn from the environment's own distribution: one-sample MIS of the
-# two, so the variance is at most 1 / share times that of either strategy alone.
-DEFAULT_ENV_FRACTION = 0.5
+# The share of NEE samples drawn from the environment's own distribution (one-sample MIS:
+# the variance is at most 1 / share times that of either strategy alone) follows the share
+# of the environment's power in its peaks (a sun): directions whose density is over
+# PEAK_DENSITY_RATIO times that of a uniform sphere. A sun keeps about the samples plain
+# environment sampling gives it, and the sky's share goes through the windows.
+PEAK_DENSITY_RATIO = 25.0
+ENV_FRACTION_RANGE = (0.1, 0.9)
+_PEAK_PROBES = 64  # per axis: a fixed 64 × 64 grid of samples of the environment's distribution
+
+
+def peak_power_share(env: mi.Emitter) -> float:
+    """Share of ``env``'s power in its peaks, from a fixed stratified set of its own samples."""
+    k = _PEAK_PROBES
+    u = (np.arange(k * k) + 0.5) / (k * k)
+    v = ((np.arange(k * k) * 37) % (k * k) + 0.5) / (k * k)  # decorrelated second axis
+    it = dr.zeros(mi.Interaction3f, k * k)
+    ds, _ = env.sample_direction(it, mi.Point2f(mi.Float(u.astype(np.float32)), mi.Float(v.astype(np.float32))))
+    pdf = np.array(ds.pdf)
+    return float(np.mean(pdf > PEAK_DENSITY_RATIO / (4.0 * np.pi)))
+
+
+def auto_env_fraction(env: mi.Emitter) -> float:
+    """The environment-sampling share for ``env``: its peak power share, clipped to ENV_FRACTION_RANGE."""
+    return float(np.clip(peak_power_share(env), *ENV_FRACTION_RANGE))
 
 
 def _portal_environment_type() -> type:
@@ -42,12 +64,14 @@ def _portal_environment_type() -> type:
             env: mi.Emitter,
             portals: PortalGeometry,
             far: float,
-            env_fraction: float = DEFAULT_ENV_FRACTION,
+            env_fraction: float | None = None,
             props: mi.Properties | None = None,
         ) -> None:
             super().__init__(props if props is not None else mi.Properties())
             if not mi.has_flag(env.flags(), mi.EmitterFlags.Infinite):
                 raise ValueError(f"portal environment: {env.class_().name()} is not an emitter at infinity")
+            if env_fraction is None:
+                env_fraction = auto_env_fraction(env)
             if not 0.0 <= env_fraction < 1.0:
                 raise ValueError(f"portal environment: env_fraction {env_fraction} outside [0, 1)")
             self.env = env
@@ -149,9 +173,12 @@ def _portal_environment_type() -> type:
 
 
 def portal_environment(
-    env_dict: dict[str, Any], triangles: np.ndarray, far: float, env_fraction: float = DEFAULT_ENV_FRACTION
+    env_dict: dict[str, Any], triangles: np.ndarray, far: float, env_fraction: float | None = None
 ) -> mi.Emitter:
-    """A ``PortalEnvironment`` around the emitter ``env_dict`` loads to, for scene dicts."""
+    """A ``PortalEnvironment`` around the emitter ``env_dict`` loads to, for scene dicts.
+
+    ``env_fraction`` None: ``auto_env_fraction`` of the environment.
+    """
     return _portal_environment_type()(mi.load_dict(env_dict), PortalGeometry(triangles), far, env_fraction)
 
 
@@ -164,7 +191,7 @@ def with_window_portals(
     env_dict: dict[str, Any],
     record: SceneRecord,
     removed: Iterable[int] = (),
-    env_fraction: float = DEFAULT_ENV_FRACTION,
+    env_fraction: float | None = None,
 ) -> Any:
     """The environment seen through ``record``'s windows; ``env_dict`` itself where it has none.
 

@@ -3,7 +3,8 @@
 Call :func:`register_bdpt` after ``mi.set_variant(...)``; scenes can then use
 ``{"type": "bdpt", "max_depth": -1, "rr_depth": 5}``. All strategies (s, t) are used:
 s = 0 (camera path hits an emitter or escapes to one at infinity), s = 1 (next-event
-estimation), t = 1 (light tracing splatted onto the film), s, t ≥ 2 (vertex connections),
+estimation), t = 1 (light tracing splatted onto the film), s, t ≥ 2 (vertex connections:
+one light vertex per camera vertex, chosen uniformly),
 combined with the power heuristic over all strategies of a path length (Veach 1997,
 with the recursive weights of Georgiev 2012).
 
@@ -20,7 +21,8 @@ Properties:
   ``strategy_mis`` (bool, true) keeps its MIS weight, false renders it unweighted.
 
 Supported: area emitters (one-sided, diffuse emission) and emitters at infinity
-(``envmap``, ``constant``, ``sunsky``); smooth BSDFs (diffuse, two-sided, rough
+(``envmap``, ``constant``, ``sunsky``, and those wrapped by
+``svlight.render.portal_emitter``, whose light subpaths start on the window portals); smooth BSDFs (diffuse, two-sided, rough
 conductors/plastics) take part in every connection, delta BSDFs (``thindielectric``,
 ``dielectric``, smooth ``conductor``) only in the strategies that do not connect at them.
 Perspective sensors and the ``batch`` sensor. Not supported: participating media, point,
