@@ -139,6 +139,8 @@ SCENE_BUILDERS = {
     "window_pane": lambda i, res: scenes.window_room(i, res, pane=True),
     "window_room_envmap": lambda i, res: scenes.window_room(i, res, env=str(HDRI[0])),
     "open_bright_room": scenes.open_bright_room,
+    "window_room_portals": lambda i, res: scenes.window_room(i, res, portals=True),
+    "window_sun_portals": lambda i, res: scenes.window_room(i, res, env="sun", portals=True),
 }
 
 
