@@ -197,6 +197,17 @@ def test_each_strategy_alone_converges_to_the_same_length_k_contribution(length:
     _assert_agree(weighted_sum, (path_k - path_k1).mean(axis=(1, 2, 3)))
 
 
+def test_portal_light_subpaths_give_each_strategy_its_share() -> None:
+    """Window portals: light tracing (2, 1) and a connection (2, 2) unweighted agree with NEE."""
+
+    def alone(s: int, t: int, seeds: range) -> np.ndarray:
+        integrator = {"type": "bdpt", "strategy_s": s, "strategy_t": t, "strategy_mis": False}
+        return _renders(scenes.window_room(integrator, 8, portals=True), 128, seeds).mean(axis=(1, 2, 3))
+
+    _assert_agree(alone(2, 1, range(8)), alone(1, 2, range(50, 58)))
+    _assert_agree(alone(2, 2, range(8)), alone(1, 3, range(50, 58)))
+
+
 # -- convergence and determinism --------------------------------------------------------------
 
 
