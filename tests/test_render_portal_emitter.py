@@ -16,6 +16,7 @@ from svlight.render.portal_emitter import (  # noqa: E402
     is_portal_environment,
     peak_power_share,
     portal_environment,
+    split_peaks,
     with_window_portals,
 )
 from svlight.render.scene_builder import build_scene  # noqa: E402
@@ -98,6 +99,11 @@ def test_environment_share_follows_the_power_in_a_sun() -> None:
     assert peak_power_share(flat) == 0.0
     assert abs(peak_power_share(sunny) - expected) < 0.1, (peak_power_share(sunny), expected)
     assert auto_env_fraction(flat) == ENV_FRACTION_RANGE[0]
+    peaks, share = split_peaks(environment_emitter_dict(sky_with_sun()))
+    assert abs(share - expected) < 0.1, (share, expected)
+    kept = np.asarray(peaks["bitmap"])
+    assert kept.max() == 200.0 and np.count_nonzero(kept[..., 0]) <= 4 * 3  # the patch (re-gridded rows)
+    assert split_peaks(environment_emitter_dict({"type": "constant", "radiance": (1, 1, 1)})) == (None, 0.0)
 
 
 def test_sampled_directions_carry_the_density_pdf_direction_reports() -> None:

@@ -2,11 +2,10 @@
 
 ``portal_environment`` wraps the scene's environment (``envmap``, ``constant`` or
 ``sunsky``) and radiates exactly what it does; only next-event estimation changes. A
-direction is sampled from a one-sample mixture: with probability ``env_fraction`` from the
-environment's own distribution (it finds a sun behind a window; by default the share of the
-environment's power in its peaks, see ``auto_env_fraction``), otherwise through a
-uniform point on the window openings (``svlight.render.portals``), which sends the samples
-of a room lit by a sky where light can enter instead of at the walls. The mixture's density
+direction is sampled from a one-sample mixture (shares below): from the environment's
+peaks alone (a sun behind a window), from the whole environment, or through a uniform point
+on the window openings (``svlight.render.portals``), which sends the samples of a room lit
+by a sky where light can enter instead of at the walls. The mixture's density
 is exact for every direction, including directions that miss the windows (portal part
 zero) and directions through several windows (all crossings summed), so ``path`` stays
 unbiased with any MIS weight. BDPT starts its light subpaths on the portals too
@@ -25,12 +24,18 @@ import numpy as np
 from svlight.render.portals import PortalGeometry, window_triangles
 from svlight.scenes.record import SceneRecord
 
-# The share of NEE samples drawn from the environment's own distribution (one-sample MIS:
-# the variance is at most 1 / share times that of either strategy alone) follows the share
-# of the environment's power in its peaks (a sun): directions whose density is over
-# PEAK_DENSITY_RATIO times that of a uniform sphere. A sun keeps about the samples plain
-# environment sampling gives it, and the sky's share goes through the windows.
+# Next-event estimation mixes up to three densities (one-sample MIS: the variance is at most
+# 1 / share times that of each strategy alone):
+# - a sun: the environment's peaks alone (texels over PEAK_DENSITY_RATIO times the mean
+#   radiance), with the share of the power they hold (at most MAX_PEAK_FRACTION), so a sun
+#   keeps the samples plain environment sampling gives it;
+# - the whole environment, BACKGROUND_FRACTION (directions that miss every window);
+# - the rest through the windows (the sky where it can enter).
+# Environments given as plugins (constant, sunsky) have no texels to split: their share of
+# environment sampling is the power share of their peaks, found by sampling them.
 PEAK_DENSITY_RATIO = 25.0
+MAX_PEAK_FRACTION = 0.8
+BACKGROUND_FRACTION = 0.1
 ENV_FRACTION_RANGE = (0.1, 0.9)
 _PEAK_PROBES = 64  # per axis: a fixed 64 × 64 grid of samples of the environment's distribution
 
@@ -51,6 +56,30 @@ def auto_env_fraction(env: mi.Emitter) -> float:
     return float(np.clip(peak_power_share(env), *ENV_FRACTION_RANGE))
 
 
+def split_peaks(env_dict: dict[str, Any]) -> tuple[dict[str, Any] | None, float]:
+    """(an ``envmap`` dict of the peaks of an ``envmap`` dict's bitmap alone, their power share).
+
+    (None, 0) where there is no bitmap or no peak. Rows are Mitsuba's pole-pinned latlong rows.
+    """
+    if env_dict.get("type") != "envmap" or env_dict.get("bitmap") is None:
+        return None, 0.0
+    data = np.asarray(env_dict["bitmap"], np.float64)
+    lum = data[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+    rows = data.shape[0]
+    sin_theta = np.sin(np.pi * np.arange(rows) / max(rows - 1, 1))[:, None]
+    power = lum * sin_theta
+    total = float(power.sum())
+    if total <= 0.0:
+        return None, 0.0
+    mean = total / float(np.broadcast_to(sin_theta, lum.shape).sum())
+    peak = lum > PEAK_DENSITY_RATIO * mean
+    share = float(power[peak].sum()) / total
+    if share <= 0.0:
+        return None, 0.0
+    peaks = np.where(peak[..., None], data, 0.0).astype(np.float32)
+    return {**env_dict, "bitmap": mi.Bitmap(np.ascontiguousarray(peaks))}, share
+
+
 def _portal_environment_type() -> type:
     """The emitter class for the active variant (``mi.Emitter`` differs per variant)."""
 
@@ -65,6 +94,8 @@ def _portal_environment_type() -> type:
             portals: PortalGeometry,
             far: float,
             env_fraction: float | None = None,
+            peaks: mi.Emitter | None = None,
+            peak_fraction: float = 0.0,
             props: mi.Properties | None = None,
         ) -> None:
             super().__init__(props if props is not None else mi.Properties())
@@ -72,35 +103,48 @@ def _portal_environment_type() -> type:
                 raise ValueError(f"portal environment: {env.class_().name()} is not an emitter at infinity")
             if env_fraction is None:
                 env_fraction = auto_env_fraction(env)
-            if not 0.0 <= env_fraction < 1.0:
-                raise ValueError(f"portal environment: env_fraction {env_fraction} outside [0, 1)")
             self.env = env
             self.portals = portals
             self.far = float(far)  # beyond all geometry from any point inside it (shadow rays)
             self.env_fraction = float(env_fraction)
+            # (emitter, share) of the directional strategies; the windows get the rest.
+            self.strategies = [(env, self.env_fraction)]
+            if peaks is not None and peak_fraction > 0.0:
+                self.strategies.append((peaks, float(peak_fraction)))
+            self.portal_fraction = 1.0 - sum(f for _, f in self.strategies)
+            if min(f for _, f in self.strategies) < 0.0 or self.portal_fraction <= 0.0:
+                raise ValueError(f"portal environment: shares {[f for _, f in self.strategies]} leave none to the windows")
             self.m_flags = int(env.flags())
 
         # -- next-event estimation -----------------------------------------------------------
-        def _mixture_pdf(self, ref: Any, d: Any, active: Any) -> Any:
+        def mixture_pdf(self, p: Any, d: Any, active: Any) -> Any:
+            """Solid-angle density at ``p`` with which next-event estimation samples ``d``."""
+            it = dr.zeros(mi.Interaction3f)
+            it.p = mi.Point3f(p)
             ds = dr.zeros(mi.DirectionSample3f)
             ds.d = d
-            p_env = self.env.pdf_direction(ref, ds, active)
-            p_portal, _ = self.portals.densities(ref.p, d, active)
-            return self.env_fraction * p_env + (1.0 - self.env_fraction) * p_portal
+            p_portal, _ = self.portals.densities(p, d, active)
+            pdf = self.portal_fraction * p_portal
+            for emitter, share in self.strategies:
+                pdf = pdf + share * emitter.pdf_direction(it, ds, active)
+            return pdf
 
         def sample_direction(self, ref: mi.Interaction3f, sample: mi.Point2f, active: Any = True):
-            f = self.env_fraction
-            use_env = sample.x < f
-            # Reuse the first dimension for both branches (stretched back onto [0, 1)).
-            u_env = mi.Point2f(sample.x / f if f > 0 else 0.0, sample.y)
-            u_sel = (sample.x - f) / (1.0 - f)
-            ds_env, _ = self.env.sample_direction(ref, u_env, active & use_env)
-            y, _ = self.portals.sample(mi.Point2f(u_sel, sample.y), active & ~use_env)
-            to_y = y - ref.p
-            d_portal = dr.normalize(to_y)
-            d = dr.select(use_env, ds_env.d, d_portal)
+            # sample.x picks the strategy and is stretched back onto [0, 1) inside its interval.
+            lo = 0.0
+            d = mi.Vector3f(0.0)
+            for emitter, share in self.strategies:
+                inside = (sample.x >= lo) & (sample.x < lo + share)
+                u = mi.Point2f(dr.clip((sample.x - lo) / share, 0.0, 1.0), sample.y)
+                ds_i, _ = emitter.sample_direction(ref, u, active & inside)
+                d = dr.select(inside, ds_i.d, d)
+                lo += share
+            to_windows = sample.x >= lo
+            u = mi.Point2f(dr.clip((sample.x - lo) / self.portal_fraction, 0.0, 1.0), sample.y)
+            y, _ = self.portals.sample(u, active & to_windows)
+            d = dr.select(to_windows, dr.normalize(y - ref.p), d)
 
-            pdf = self._mixture_pdf(ref, d, active)
+            pdf = self.mixture_pdf(ref.p, d, active)
             ds = dr.zeros(mi.DirectionSample3f)
             ds.d = d
             ds.p = ref.p + d * self.far
@@ -117,7 +161,7 @@ def _portal_environment_type() -> type:
             return ds, weight
 
         def pdf_direction(self, ref: mi.Interaction3f, ds: mi.DirectionSample3f, active: Any = True):
-            return self._mixture_pdf(ref, ds.d, active)
+            return self.mixture_pdf(ref.p, ds.d, active)
 
         def eval_direction(self, ref: mi.Interaction3f, ds: mi.DirectionSample3f, active: Any = True):
             return self._radiance(ref, ds.d, active)
@@ -166,7 +210,7 @@ def _portal_environment_type() -> type:
         def to_string(self) -> str:
             return (
                 f"PortalEnvironment[env={self.env.class_().name()}, portals={self.portals.count} triangles, "
-                f"area={self.portals.total_area:.3g} m², env_fraction={self.env_fraction}]"
+                f"area={self.portals.total_area:.3g} m², shares={[f for _, f in self.strategies]}]"
             )
 
     return PortalEnvironment
@@ -177,9 +221,17 @@ def portal_environment(
 ) -> mi.Emitter:
     """A ``PortalEnvironment`` around the emitter ``env_dict`` loads to, for scene dicts.
 
-    ``env_fraction`` None: ``auto_env_fraction`` of the environment.
+    ``env_fraction`` None: the shares of the module notes (a bitmap's peaks split off, or
+    ``auto_env_fraction``); a number: that share for the whole environment, no peak split.
     """
-    return _portal_environment_type()(mi.load_dict(env_dict), PortalGeometry(triangles), far, env_fraction)
+    env = mi.load_dict(env_dict)
+    geometry = PortalGeometry(triangles)
+    cls = _portal_environment_type()
+    if env_fraction is None:
+        peaks, share = split_peaks(env_dict)
+        if peaks is not None:
+            return cls(env, geometry, far, BACKGROUND_FRACTION, mi.load_dict(peaks), min(share, MAX_PEAK_FRACTION))
+    return cls(env, geometry, far, env_fraction)
 
 
 def is_portal_environment(emitter: Any) -> bool:

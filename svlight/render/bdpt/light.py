@@ -141,11 +141,8 @@ def _portal_origin(scene, portal, sel_weight, u_pos, u_dir, time, active) -> _Or
 
 def _finish_portal_origin(portal, lights: LightSampling, origin: _Origin, si1, active):
     """(beta, dvcm before the first-hit factor, dvc) of a portal start whose first hit is ``si1``."""
-    p_portal, line = portal.portals.densities(si1.p, origin.d_env, active)
-    ds = dr.zeros(mi.DirectionSample3f)
-    ds.d = origin.d_env
-    p_env = portal.env.pdf_direction(dr.zeros(mi.Interaction3f), ds, active)
-    p_nee = portal.env_fraction * p_env + (1.0 - portal.env_fraction) * p_portal  # as pdf_direction
+    _, line = portal.portals.densities(si1.p, origin.d_env, active)
+    p_nee = portal.mixture_pdf(si1.p, origin.d_env, active)
     p_sel = float(portal.sampling_weight()) * lights.selection_norm
     beta = origin.beta * safe_rcp(line)
     # As for the disk start, with the disk density replaced by the line density and the
