@@ -77,3 +77,28 @@ def test_samples_are_uniform_on_the_windows_and_the_density_integrates_to_one() 
 def test_no_window_area_is_a_clear_error() -> None:
     with pytest.raises(ValueError, match="portals"):
         PortalGeometry(np.zeros((1, 3, 3)))
+
+
+def test_points_in_a_room_aim_at_its_own_windows() -> None:
+    # Room 0: x in [0, 4], window at x = 4.5 (outside its box, as walls have thickness);
+    # room 1: x in [5, 9] with a window at x = 9; a window of unknown room at x = -1.
+    tris = np.concatenate([_square(4.0), _square(9.0), _square(-1.0)])
+    owner = np.array([0, 0, 1, 1, -1, -1])
+    rooms = np.array([[[0, -2, -2], [4, 2, 2]], [[5, -2, -2], [9, 2, 2]]], float)
+    geo = PortalGeometry(tris, rooms, owner)
+    n = 50_000
+    rng = np.random.default_rng(2)
+    u = mi.Point2f(rng.random(n).astype(np.float32), rng.random(n).astype(np.float32))
+    x = np.array(geo.sample_from(mi.Point3f(2.0, 0.1, 0.2), u).x)
+    assert set(np.unique(x)) == {4.0, -1.0}  # its own window and the one of unknown room
+    assert np.isclose(np.mean(x == 4.0), 0.5, atol=0.01)
+    # Outside every room: all windows.
+    x_out = np.array(geo.sample_from(mi.Point3f(20.0, 0.0, 0.0), u).x)
+    assert set(np.unique(x_out)) == {4.0, 9.0, -1.0}
+    # The density integrates to one and ignores the other room's window.
+    d = mi.warp.square_to_uniform_sphere(mi.Point2f(rng.random(n).astype(np.float32), rng.random(n).astype(np.float32)))
+    values = np.array(geo.solid_angle_from(mi.Point3f(2.0, 0.1, 0.2), d)) * 4.0 * np.pi
+    assert abs(values.mean() - 1.0) <= 4.0 * values.std() / np.sqrt(n), values.mean()
+    through_room1 = geo.solid_angle_from(mi.Point3f(6.0, 0.1, 0.2), mi.Vector3f(-1.0, 0.0, 0.0))
+    # Only the window of unknown room counts (t = 7, room 1's eligible area 2 m²), not room 0's (t = 2).
+    assert np.isclose(np.array(through_room1)[0], 49.0 / 2.0, rtol=1e-5)

@@ -123,8 +123,7 @@ def _portal_environment_type() -> type:
             it.p = mi.Point3f(p)
             ds = dr.zeros(mi.DirectionSample3f)
             ds.d = d
-            p_portal, _ = self.portals.densities(p, d, active)
-            pdf = self.portal_fraction * p_portal
+            pdf = self.portal_fraction * self.portals.solid_angle_from(p, d, active)
             for emitter, share in self.strategies:
                 pdf = pdf + share * emitter.pdf_direction(it, ds, active)
             return pdf
@@ -141,7 +140,7 @@ def _portal_environment_type() -> type:
                 lo += share
             to_windows = sample.x >= lo
             u = mi.Point2f(dr.clip((sample.x - lo) / self.portal_fraction, 0.0, 1.0), sample.y)
-            y, _ = self.portals.sample(u, active & to_windows)
+            y = self.portals.sample_from(ref.p, u, active & to_windows)
             d = dr.select(to_windows, dr.normalize(y - ref.p), d)
 
             pdf = self.mixture_pdf(ref.p, d, active)
@@ -217,15 +216,17 @@ def _portal_environment_type() -> type:
 
 
 def portal_environment(
-    env_dict: dict[str, Any], triangles: np.ndarray, far: float, env_fraction: float | None = None
+    env_dict: dict[str, Any], portals: np.ndarray | PortalGeometry, far: float, env_fraction: float | None = None
 ) -> mi.Emitter:
     """A ``PortalEnvironment`` around the emitter ``env_dict`` loads to, for scene dicts.
+
+    ``portals``: a ``PortalGeometry`` or window triangles ``[T, 3, 3]`` (no rooms).
 
     ``env_fraction`` None: the shares of the module notes (a bitmap's peaks split off, or
     ``auto_env_fraction``); a number: that share for the whole environment, no peak split.
     """
     env = mi.load_dict(env_dict)
-    geometry = PortalGeometry(triangles)
+    geometry = portals if isinstance(portals, PortalGeometry) else PortalGeometry(portals)
     cls = _portal_environment_type()
     if env_fraction is None:
         peaks, share = split_peaks(env_dict)
@@ -250,9 +251,10 @@ def with_window_portals(
     The scalar variant keeps ``env_dict`` too (portal sampling is written for JIT arrays);
     either way the image converges to the same values, portals only lower the noise.
     """
-    triangles = window_triangles(record, removed)
+    triangles, tri_rooms = window_triangles(record, removed, with_rooms=True)
     if len(triangles) == 0 or not dr.is_jit_v(mi.Float):
         return env_dict
     lo, hi = record.bbox()
     far = 2.0 * float(np.linalg.norm(np.asarray(hi, np.float64) - np.asarray(lo, np.float64))) + 1.0
-    return portal_environment(env_dict, triangles, far, env_fraction)
+    rooms = np.array([[r.bbox_min, r.bbox_max] for r in record.rooms], np.float64).reshape(-1, 2, 3)
+    return portal_environment(env_dict, PortalGeometry(triangles, rooms, tri_rooms), far, env_fraction)

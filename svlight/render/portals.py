@@ -27,27 +27,42 @@ import numpy as np
 from svlight.scenes.record import SceneRecord
 
 _MIN_AREA_M2 = 1e-10  # degenerate triangles carry no light and are dropped
+_BOX_EPS_M = 1e-4  # points on a room's walls belong to it
 
 
-def window_triangles(record: SceneRecord, removed: Iterable[int] = ()) -> np.ndarray:
-    """World-space triangles ``[T, 3, 3]`` (float64) of the record's window shapes."""
+def window_triangles(
+    record: SceneRecord, removed: Iterable[int] = (), with_rooms: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """World-space triangles ``[T, 3, 3]`` (float64) of the record's window shapes.
+
+    ``with_rooms``: also the room index of each triangle's window (-1: unknown).
+    """
     dropped = set(int(i) for i in removed)
-    tris = [
-        np.asarray(s.vertices, np.float64).reshape(-1, 3)[np.asarray(s.faces).reshape(-1, 3)]
-        for i, s in enumerate(record.shapes)
-        if s.is_window and i not in dropped and len(s.faces)
-    ]
+    tris, rooms = [], []
+    for i, s in enumerate(record.shapes):
+        if s.is_window and i not in dropped and len(s.faces):
+            tris.append(np.asarray(s.vertices, np.float64).reshape(-1, 3)[np.asarray(s.faces).reshape(-1, 3)])
+            rooms.append(np.full(len(tris[-1]), int(s.room)))
     if not tris:
-        return np.zeros((0, 3, 3))
-    tris = np.concatenate(tris)
-    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
-    return tris[area > _MIN_AREA_M2]
+        empty = np.zeros((0, 3, 3))
+        return (empty, np.zeros(0, np.int64)) if with_rooms else empty
+    tri, room = np.concatenate(tris), np.concatenate(rooms)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    keep = area > _MIN_AREA_M2
+    return (tri[keep], room[keep]) if with_rooms else tri[keep]
 
 
 class PortalGeometry:
-    """Portal triangles for sampling and density queries (JIT variants)."""
+    """Portal triangles for sampling and density queries (JIT variants).
 
-    def __init__(self, triangles: np.ndarray) -> None:
+    With ``rooms`` (axis-aligned boxes ``[R, 2, 3]``) and the room of each triangle,
+    ``sample_from`` / ``solid_angle_from`` aim only at the windows of the room a point lies
+    in (first box that holds it; windows of unknown room count for every room); points in
+    no room, or in a room without windows, aim at all windows. Both sides use the same rule,
+    so the density stays exact.
+    """
+
+    def __init__(self, triangles: np.ndarray, rooms: np.ndarray | None = None, tri_rooms: np.ndarray | None = None):
         tris = np.asarray(triangles, np.float64).reshape(-1, 3, 3)
         e1, e2 = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
         cross = np.cross(e1, e2)
@@ -59,6 +74,17 @@ class PortalGeometry:
         self.count = len(tris)
         self.total_area = float(area.sum())
         self.triangles = tris
+        boxes = np.zeros((0, 2, 3)) if rooms is None else np.asarray(rooms, np.float64).reshape(-1, 2, 3)
+        owner = np.full(self.count, -1) if tri_rooms is None else np.asarray(tri_rooms, np.int64)[keep]
+        # Eligible window area per room; a room without windows of its own aims at all of them.
+        room_area = np.array([area[(owner == r) | (owner < 0)].sum() for r in range(len(boxes))])
+        self.room_count = len(boxes)
+        self._box_lo = mi.Vector3f(*(mi.Float(boxes[:, 0, k].astype(np.float32)) for k in range(3)))
+        self._box_hi = mi.Vector3f(*(mi.Float(boxes[:, 1, k].astype(np.float32)) for k in range(3)))
+        self._room_areas = mi.Float(room_area.astype(np.float32))
+        self._room_has = mi.Bool(room_area > _MIN_AREA_M2)
+        self._owner = mi.Int32(owner.astype(np.int32))
+        self._area = mi.Float(area.astype(np.float32))
 
         def vec(a: np.ndarray) -> Any:
             return mi.Vector3f(*(mi.Float(a[:, k].astype(np.float32)) for k in range(3)))
@@ -66,6 +92,72 @@ class PortalGeometry:
         self._p0, self._e1, self._e2 = vec(tris[:, 0]), vec(e1), vec(e2)
         self._n = vec(cross / (2.0 * area[:, None]))
         self._choice = mi.DiscreteDistribution(mi.Float(area.astype(np.float32)))
+
+    def _room_of(self, p: Any, active: Any) -> Any:
+        """Room index whose windows ``p`` aims at, -1 for all windows."""
+        p = mi.Point3f(p)
+        if self.room_count == 0:
+            return dr.full(mi.Int32, -1, dr.width(p))
+
+        def body(r, room):
+            lo = dr.gather(mi.Vector3f, self._box_lo, r)
+            hi = dr.gather(mi.Vector3f, self._box_hi, r)
+            inside = dr.all((p >= lo - _BOX_EPS_M) & (p <= hi + _BOX_EPS_M))
+            usable = inside & dr.gather(mi.Bool, self._room_has, r) & (room < 0)
+            return r + 1, dr.select(usable, mi.Int32(r), room)
+
+        state = dr.while_loop(
+            (mi.UInt32(0), dr.full(mi.Int32, -1, dr.width(p))),
+            lambda r, room: mi.Bool(active) & (r < self.room_count),
+            body,
+            label="portal room",
+        )
+        return state[1]
+
+    def _eligible(self, i: Any, room: Any) -> Any:
+        owner = dr.gather(mi.Int32, self._owner, i)
+        return (room < 0) | (owner < 0) | (owner == room)
+
+    def _room_area(self, room: Any, active: Any) -> Any:
+        if self.room_count == 0:
+            return dr.full(mi.Float, self.total_area, dr.width(room))
+        per_room = dr.gather(mi.Float, self._room_areas, mi.UInt32(dr.maximum(room, 0)), active & (room >= 0))
+        return dr.select(room < 0, self.total_area, per_room)
+
+    def sample_from(self, p: Any, u: Any, active: Any = True) -> Any:
+        """A point uniform by area on the windows ``p`` aims at (see the class notes)."""
+        room = self._room_of(p, active)
+        target = u.x * self._room_area(room, active)
+
+        def body(i, acc, pick, u_in, last):
+            a = dr.select(self._eligible(i, room), dr.gather(mi.Float, self._area, i), 0.0)
+            here = (pick < 0) & (a > 0) & (target < acc + a)
+            u_in = dr.select(here, dr.clip((target - acc) / dr.select(a > 0, a, 1.0), 0.0, 1.0), u_in)
+            pick = dr.select(here, mi.Int32(i), pick)
+            last = dr.select(a > 0, mi.Int32(i), last)
+            return i + 1, acc + a, pick, u_in, last
+
+        n = dr.width(target)
+        minus_one = dr.full(mi.Int32, -1, n)
+        state = dr.while_loop(
+            (mi.UInt32(0), dr.zeros(mi.Float, n), minus_one, dr.zeros(mi.Float, n), mi.Int32(minus_one)),
+            lambda i, acc, pick, u_in, last: mi.Bool(active) & (i < self.count),
+            body,
+            label="portal pick",
+        )
+        _, _, pick, u_in, last = state
+        rounded = pick < 0  # target at the very end (float rounding): the last eligible window
+        idx = mi.UInt32(dr.maximum(dr.select(rounded, last, pick), 0))
+        u_in = dr.select(rounded, 1.0, u_in)
+        p0 = dr.gather(mi.Vector3f, self._p0, idx, active)
+        e1 = dr.gather(mi.Vector3f, self._e1, idx, active)
+        e2 = dr.gather(mi.Vector3f, self._e2, idx, active)
+        b = mi.warp.square_to_uniform_triangle(mi.Point2f(u_in, u.y))
+        return p0 + e1 * b.x + e2 * b.y
+
+    def solid_angle_from(self, p: Any, d: Any, active: Any = True) -> Any:
+        """Solid-angle density at ``p`` of ``d`` under ``sample_from``."""
+        return self.densities(p, d, active, room=self._room_of(p, active))[0]
 
     def sample(self, u: Any, active: Any = True) -> tuple[Any, Any]:
         """(point, unit normal) uniform by area over all portals; density 1 / ``total_area``.
@@ -80,11 +172,17 @@ class PortalGeometry:
         b = mi.warp.square_to_uniform_triangle(mi.Point2f(u_reused, u.y))
         return p0 + e1 * b.x + e2 * b.y, n
 
-    def densities(self, o: Any, d: Any, active: Any = True) -> tuple[Any, Any]:
-        """(solid-angle density at ``o`` of direction ``d``, line density of (o, d)); see the module doc."""
+    def densities(self, o: Any, d: Any, active: Any = True, room: Any = None) -> tuple[Any, Any]:
+        """(solid-angle density at ``o`` of direction ``d``, line density of (o, d)); see the module doc.
+
+        ``room`` (per lane, -1: all): count only that room's windows, as ``sample_from`` picks them.
+        """
         o = mi.Point3f(o)
         d = mi.Vector3f(d)
-        inv_area = 1.0 / self.total_area
+        if room is None:
+            inv_area = 1.0 / self.total_area
+        else:
+            inv_area = dr.rcp(self._room_area(room, active))
 
         def body(i, solid, line):
             p0 = dr.gather(mi.Vector3f, self._p0, i)
@@ -102,6 +200,8 @@ class PortalGeometry:
             t = dr.dot(e2, qv) * inv_det
             cos = dr.abs(dr.dot(n, d))
             hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (cos > 0)
+            if room is not None:
+                hit = hit & self._eligible(i, room)
             per_line = dr.select(hit, inv_area * dr.rcp(dr.select(hit, cos, 1.0)), 0.0)
             return i + 1, solid + per_line * dr.square(t), line + per_line
 
