@@ -3,8 +3,10 @@
 For each scene: a high-sample ``path`` reference; the samples/s of each method (median of a
 few timed renders after a warm-up that compiles the kernels); then, at equal render time,
 the MSE against the reference (median over seeds). Efficiency = 1 / (MSE · time), printed
-relative to plain ``path`` in the same run (> 1: better than ``path``), once by pixel MSE and,
-for probes, once by the RMS relative error of the six face means (what low-order SH keep). Portal variants
+relative to plain ``path`` in the same run (> 1: better than ``path``): by pixel MSE, by the
+median over pixels of the squared error (a sun seen directly makes the MSE mostly pixel
+noise that no light sampling changes) and, for probes, by the RMS relative error of the six
+face means (what low-order SH keep). Portal variants
 (``+portal``) run only on the window-lit scenes. Run: ``python benchmarks/bench_bdpt.py``
 (``--quick`` for a shorter run with fewer scenes, or name the scenes to run).
 """
@@ -105,10 +107,11 @@ def bench_scene(name: str) -> dict[str, dict[str, float]]:
         scene = build(integrator, res, portals)
         rate = _samples_per_second(scene, pixels, 16)
         spp = max(1, round(rate * EQUAL_TIME_S / pixels))
-        mses, face2, times = [], [], []
+        mses, meds, face2, times = [], [], [], []
         for seed in range(REPEATS):
             img, dt = _render(scene, spp, 100 + seed)
             mses.append(float(np.mean((img - reference) ** 2)))
+            meds.append(float(np.median((img - reference) ** 2)))
             face2.append(_face_error(img, reference) ** 2 if cubemap else float("nan"))
             times.append(dt)
         out[label] = {
@@ -116,11 +119,13 @@ def bench_scene(name: str) -> dict[str, dict[str, float]]:
             "spp": spp,
             "time": statistics.median(times),
             "mse": statistics.median(mses),
+            "med": statistics.median(meds),
             "face": float(np.sqrt(np.mean(face2))),
         }
     base = out["path"]
     for r in out.values():
         r["eff"] = (base["mse"] * base["time"]) / (r["mse"] * r["time"])
+        r["eff_med"] = (base["med"] * base["time"]) / (r["med"] * r["time"])
         r["eff_face"] = (base["face"] ** 2 * base["time"]) / (r["face"] ** 2 * r["time"])
     return out
 
@@ -130,13 +135,15 @@ def main(argv: list[str]) -> None:
     names = chosen or (QUICK if "--quick" in argv else tuple(SCENES))
     t0 = time.perf_counter()
     print(f"equal time target {EQUAL_TIME_S:.1f} s per render, medians over {REPEATS} repeats")
-    print("eff/path: equal-time efficiency relative to plain path, by pixel MSE and by the face-mean error")
-    print(f"{'scene':18s} {'method':12s} {'Ms/s':>7s} {'spp':>6s} {'MSE':>10s} {'eff/path':>8s} {'face err':>8s} {'eff/path':>8s}")
+    print("eff: equal-time efficiency relative to plain path, by pixel MSE, by the median pixel squared error")
+    print("(robust to a sun seen directly, whose pixel noise no light sampling changes) and by the face-mean error")
+    columns = ("Ms/s", 7), ("spp", 6), ("MSE", 10), ("eff", 6), ("eff med", 7), ("face err", 8), ("eff", 6)
+    print(f"{'scene':18s} {'method':12s} " + " ".join(f"{c:>{w}s}" for c, w in columns))
     for name in names:
         for label, r in bench_scene(name).items():
             print(
-                f"{name:18s} {label:12s} {r['rate'] / 1e6:7.3f} {r['spp']:6d} {r['mse']:10.3e} {r['eff']:8.2f} "
-                f"{r['face']:8.4f} {r['eff_face']:8.2f}",
+                f"{name:18s} {label:12s} {r['rate'] / 1e6:7.3f} {r['spp']:6d} {r['mse']:10.3e} {r['eff']:6.2f} "
+                f"{r['eff_med']:7.2f} {r['face']:8.4f} {r['eff_face']:6.2f}",
                 flush=True,
             )
     print(f"total {time.perf_counter() - t0:.0f} s")

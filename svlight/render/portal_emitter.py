@@ -113,7 +113,8 @@ def _portal_environment_type() -> type:
                 self.strategies.append((peaks, float(peak_fraction)))
             self.portal_fraction = 1.0 - sum(f for _, f in self.strategies)
             if min(f for _, f in self.strategies) < 0.0 or self.portal_fraction <= 0.0:
-                raise ValueError(f"portal environment: shares {[f for _, f in self.strategies]} leave none to the windows")
+                shares = [f for _, f in self.strategies]
+                raise ValueError(f"portal environment: shares {shares} leave none to the windows")
             self.m_flags = int(env.flags())
 
         # -- next-event estimation -----------------------------------------------------------
