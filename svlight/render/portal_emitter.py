@@ -118,13 +118,13 @@ def _portal_environment_type() -> type:
             self.m_flags = int(env.flags())
 
         # -- next-event estimation -----------------------------------------------------------
-        def mixture_pdf(self, p: Any, d: Any, active: Any) -> Any:
+        def mixture_pdf(self, p: Any, d: Any, active: Any, room: Any = None) -> Any:
             """Solid-angle density at ``p`` with which next-event estimation samples ``d``."""
             it = dr.zeros(mi.Interaction3f)
             it.p = mi.Point3f(p)
             ds = dr.zeros(mi.DirectionSample3f)
             ds.d = d
-            pdf = self.portal_fraction * self.portals.solid_angle_from(p, d, active)
+            pdf = self.portal_fraction * self.portals.solid_angle_from(p, d, active, room)
             for emitter, share in self.strategies:
                 pdf = pdf + share * emitter.pdf_direction(it, ds, active)
             return pdf
@@ -141,10 +141,11 @@ def _portal_environment_type() -> type:
                 lo += share
             to_windows = sample.x >= lo
             u = mi.Point2f(dr.clip((sample.x - lo) / self.portal_fraction, 0.0, 1.0), sample.y)
-            y = self.portals.sample_from(ref.p, u, active & to_windows)
+            room = self.portals.room_of(ref.p, active)
+            y = self.portals.sample_from(ref.p, u, active & to_windows, room)
             d = dr.select(to_windows, dr.normalize(y - ref.p), d)
 
-            pdf = self.mixture_pdf(ref.p, d, active)
+            pdf = self.mixture_pdf(ref.p, d, active, room)
             ds = dr.zeros(mi.DirectionSample3f)
             ds.d = d
             ds.p = ref.p + d * self.far
