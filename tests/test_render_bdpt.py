@@ -11,13 +11,16 @@ import numpy as np
 import pytest
 
 mi = pytest.importorskip("mitsuba")
+import drjit as dr  # noqa: E402
 mi.set_variant("llvm_ad_rgb")
 
 import bdpt_scenes as scenes  # noqa: E402
 
 from svlight.render.bdpt import BDPTIntegrator, register_bdpt  # noqa: E402
-from svlight.render.bdpt_config import UNLIMITED_DEPTH_CAP  # noqa: E402
-from svlight.render.bdpt_render import chunk_seed, plan_chunks  # noqa: E402
+from svlight.render.bdpt.config import DEFAULT_BIDIR_DEPTH, UNBOUNDED  # noqa: E402
+import svlight.render.bdpt.render as bdpt_render  # noqa: E402
+from svlight.render.bdpt.render import STATE_BYTES_PER_SAMPLE, chunk_seed, plan_chunks  # noqa: E402
+from svlight.render.bdpt.vertices import BYTES_PER_VERTEX  # noqa: E402
 
 register_bdpt()
 
@@ -58,9 +61,13 @@ def test_registration_is_idempotent_and_parses_properties() -> None:
     assert isinstance(integrator, BDPTIntegrator)
     cfg = integrator.config
     assert (cfg.max_depth, cfg.rr_depth, cfg.strategy, cfg.strategy_mis) == (7, 3, (1, 2), True)
-    assert scenes.furnace(BDPT).integrator().config.max_depth == UNLIMITED_DEPTH_CAP
+    unbounded = scenes.furnace(BDPT).integrator().config
+    assert (unbounded.max_depth, unbounded.bidir_depth) == (UNBOUNDED, DEFAULT_BIDIR_DEPTH)
+    assert scenes.furnace({"type": "bdpt", "max_depth": 5, "bidir_depth": 9}).integrator().config.bidir_depth == 5
     with pytest.raises(Exception):
         scenes.furnace({"type": "bdpt", "rr_depth": 0})
+    with pytest.raises(Exception):
+        scenes.furnace({"type": "bdpt", "bidir_depth": 0})
 
 
 def test_chunks_cover_all_samples_in_whole_pixels() -> None:
@@ -71,6 +78,30 @@ def test_chunks_cover_all_samples_in_whole_pixels() -> None:
     assert len({chunk_seed(5, c) for c in range(100)}) == 100
 
 
+def _distinct_kernels(scene: mi.Scene, spp: int) -> int:
+    """Distinct JIT kernels (by hash) one render launches."""
+    dr.kernel_history()  # clears
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    try:
+        mi.render(scene, spp=spp, seed=3)
+    finally:
+        history = dr.kernel_history()
+        dr.set_flag(dr.JitFlag.KernelHistory, False)
+    return len({k["hash"] for k in history if k["type"] == dr.KernelType.JIT})
+
+
+def test_kernels_are_reused_across_chunks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The chunk offset is an opaque kernel input: more chunks, not more kernels."""
+    scene = scenes.furnace({"type": "bdpt", "max_depth": 6}, res=8)
+    per_chunk_set = 64 * 16 * (5 * BYTES_PER_VERTEX + STATE_BYTES_PER_SAMPLE)
+    counts = {}
+    for n_chunks in (2, 8):
+        monkeypatch.setattr(bdpt_render, "STORE_BUDGET_BYTES", per_chunk_set // n_chunks + 1)
+        assert len(plan_chunks(64, 16, 5)) == n_chunks
+        counts[n_chunks] = _distinct_kernels(scene, 16)
+    assert counts[8] == counts[2], counts
+
+
 # -- analytic references -----------------------------------------------------------------
 
 
@@ -79,6 +110,15 @@ def test_furnace_radiance_is_le_over_one_minus_rho() -> None:
     mean, se = _mean_se(imgs.mean(axis=(1, 2, 3)))
     assert abs(mean - 2.0) <= 3 * se + 1e-4, (mean, se)
     assert se < 0.01
+
+
+@pytest.mark.parametrize("bidir_depth", [DEFAULT_BIDIR_DEPTH, 3])
+def test_furnace_at_high_albedo_has_no_depth_cap(bidir_depth: int) -> None:
+    """ρ = 0.95: 20% of the radiance lies beyond 32 bounces; none may be lost."""
+    integrator = {"type": "bdpt", "bidir_depth": bidir_depth}
+    imgs = _renders(scenes.furnace(integrator, rho=0.95, le=1.0), spp=128, seeds=range(8))
+    mean, se = _mean_se(imgs.mean(axis=(1, 2, 3)))
+    assert abs(mean / 20.0 - 1.0) <= 0.015 and abs(mean - 20.0) <= 3 * se + 1e-3, (mean, se)
 
 
 def test_furnace_hidden_emitters_drop_exactly_the_direct_term() -> None:
@@ -99,6 +139,8 @@ SCENE_BUILDERS = {
     "window_pane": lambda i, res: scenes.window_room(i, res, pane=True),
     "window_room_envmap": lambda i, res: scenes.window_room(i, res, env=str(HDRI[0])),
     "open_bright_room": scenes.open_bright_room,
+    "window_room_portals": lambda i, res: scenes.window_room(i, res, portals=True),
+    "window_sun_portals": lambda i, res: scenes.window_room(i, res, env="sun", portals=True),
 }
 
 
@@ -120,9 +162,10 @@ def test_cubemap_faces_match_path_under_a_table() -> None:
     _assert_agree(bdpt, path)
 
 
-@pytest.mark.parametrize("depth", [2, 3])
-def test_max_depth_counts_edges_like_path(depth: int) -> None:
-    bdpt = _renders(scenes.cornell({"type": "bdpt", "max_depth": depth}, 8), 128, range(8)).mean(axis=(1, 2, 3))
+@pytest.mark.parametrize("depth,bidir", [(2, 16), (3, 16), (5, 2)])
+def test_max_depth_counts_edges_like_path(depth: int, bidir: int) -> None:
+    integrator = {"type": "bdpt", "max_depth": depth, "bidir_depth": bidir}
+    bdpt = _renders(scenes.cornell(integrator, 8), 128, range(8)).mean(axis=(1, 2, 3))
     path = _renders(scenes.cornell({"type": "path", "max_depth": depth}, 8), 128, range(100, 108)).mean(axis=(1, 2, 3))
     _assert_agree(bdpt, path)
 
@@ -152,6 +195,17 @@ def test_each_strategy_alone_converges_to_the_same_length_k_contribution(length:
     path_k = _renders(scenes.separated_panels({"type": "path", "max_depth": length}, 8), 512, range(300, 312))
     path_k1 = _renders(scenes.separated_panels({"type": "path", "max_depth": length - 1}, 8), 512, range(300, 312))
     _assert_agree(weighted_sum, (path_k - path_k1).mean(axis=(1, 2, 3)))
+
+
+def test_portal_light_subpaths_give_each_strategy_its_share() -> None:
+    """Window portals: light tracing (2, 1) and a connection (2, 2) unweighted agree with NEE."""
+
+    def alone(s: int, t: int, seeds: range) -> np.ndarray:
+        integrator = {"type": "bdpt", "strategy_s": s, "strategy_t": t, "strategy_mis": False}
+        return _renders(scenes.window_room(integrator, 8, portals=True), 128, seeds).mean(axis=(1, 2, 3))
+
+    _assert_agree(alone(2, 1, range(8)), alone(1, 2, range(50, 58)))
+    _assert_agree(alone(2, 2, range(8)), alone(1, 3, range(50, 58)))
 
 
 # -- convergence and determinism --------------------------------------------------------------

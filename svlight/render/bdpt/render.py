@@ -3,7 +3,7 @@
 Camera-path estimates go to an image block with weight 1 per sample, as in Mitsuba's own
 integrators (with a box filter, summed per pixel first with ``dr.block_sum``, so the
 order of additions never depends on thread timing). Light-tracing splats (t = 1) go to a
-separate accumulator (``bdpt_splats``). One light subpath is traced per camera sample, so
+separate accumulator (``splats``). One light subpath is traced per camera sample, so
 N_light = pixels × spp and a pixel's light-tracing estimate is (Σ splats) / spp. The two
 are merged by scaling the splats with (camera weight of the pixel) / spp before the film
 divides by that weight, which is exact for any reconstruction filter.
@@ -19,18 +19,19 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_camera import trace_camera_subpaths
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_light import LightSampling, trace_light_subpaths
-from svlight.render.bdpt_splats import make_splats
-from svlight.render.bdpt_vertices import BYTES_PER_VERTEX, make_vertex_store
+from svlight.render.bdpt.camera import trace_camera_subpaths
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.light import LightSampling, trace_light_subpaths
+from svlight.render.bdpt.splats import make_splats
+from svlight.render.bdpt.vertices import BYTES_PER_VERTEX, make_vertex_store
 
 STORE_BUDGET_BYTES = 512 * 2**20  # light-vertex store per chunk
 STATE_BYTES_PER_SAMPLE = 512  # rays, sampler state, accumulators (rough)
 
 
-def plan_chunks(pixels: int, spp: int, slots: int, budget_bytes: int = STORE_BUDGET_BYTES) -> list[tuple[int, int]]:
+def plan_chunks(pixels: int, spp: int, slots: int, budget_bytes: int | None = None) -> list[tuple[int, int]]:
     """(first sample, sample count) per chunk; whole pixels per chunk when spp fits."""
+    budget_bytes = STORE_BUDGET_BYTES if budget_bytes is None else budget_bytes
     per_sample = max(slots, 1) * BYTES_PER_VERTEX + STATE_BYTES_PER_SAMPLE
     cap = max(budget_bytes // per_sample, 1)
     chunk = (cap // spp) * spp if cap >= spp else cap
@@ -73,7 +74,8 @@ def _one_chunk(scene, sensor, sampler, cfg, lights, first, count, spp, cam_block
     crop_size = film.crop_size()
     crop_offset = mi.Vector2i(film.crop_offset())
     lane = dr.arange(mi.UInt32, count)
-    pixel = (lane + first) // dr.opaque(mi.UInt32, spp)
+    # Opaque: a literal offset would give every chunk its own kernels (one compile per chunk).
+    pixel = (lane + dr.opaque(mi.UInt32, first)) // dr.opaque(mi.UInt32, spp)
     pos = mi.Vector2i(mi.Int32(pixel % crop_size[0]), mi.Int32(pixel // crop_size[0])) + crop_offset
     pos_f = mi.Vector2f(pos) + sampler.next_2d()
     pos_adj = (pos_f - mi.Vector2f(crop_offset)) / mi.ScalarVector2f(crop_size)

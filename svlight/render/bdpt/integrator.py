@@ -3,22 +3,26 @@
 Call :func:`register_bdpt` after ``mi.set_variant(...)``; scenes can then use
 ``{"type": "bdpt", "max_depth": -1, "rr_depth": 5}``. All strategies (s, t) are used:
 s = 0 (camera path hits an emitter or escapes to one at infinity), s = 1 (next-event
-estimation), t = 1 (light tracing splatted onto the film), s, t ≥ 2 (vertex connections),
+estimation), t = 1 (light tracing splatted onto the film), s, t ≥ 2 (vertex connections:
+one light vertex per camera vertex, chosen uniformly),
 combined with the power heuristic over all strategies of a path length (Veach 1997,
 with the recursive weights of Georgiev 2012).
 
 Properties:
 
 - ``max_depth`` (int, -1): longest path in edges as in Mitsuba's ``path``; -1 means
-  unlimited with Russian roulette, capped internally at
-  :data:`~svlight.render.bdpt_config.UNLIMITED_DEPTH_CAP` edges.
+  unbounded, paths end by Russian roulette only.
+- ``bidir_depth`` (int, 16): paths of up to this many edges use every strategy; longer
+  ones (rare: Russian roulette) use only s = 0 and s = 1 of the camera subpath, MIS-weighted
+  between the two as in ``path``. Unbiased at every length; it bounds the light-vertex store.
 - ``rr_depth`` (int, 5): subpath depth at which Russian roulette starts.
 - ``hide_emitters`` (bool, false): directly visible emitters render black.
 - ``strategy_s``, ``strategy_t`` (int, -1): debug, render only strategy (s, t);
   ``strategy_mis`` (bool, true) keeps its MIS weight, false renders it unweighted.
 
 Supported: area emitters (one-sided, diffuse emission) and emitters at infinity
-(``envmap``, ``constant``, ``sunsky``); smooth BSDFs (diffuse, two-sided, rough
+(``envmap``, ``constant``, ``sunsky``, and those wrapped by
+``svlight.render.portal_emitter``, whose light subpaths start on the window portals); smooth BSDFs (diffuse, two-sided, rough
 conductors/plastics) take part in every connection, delta BSDFs (``thindielectric``,
 ``dielectric``, smooth ``conductor``) only in the strategies that do not connect at them.
 Perspective sensors and the ``batch`` sensor. Not supported: participating media, point,
@@ -32,8 +36,8 @@ from typing import Any
 import drjit as dr
 import mitsuba as mi
 
-from svlight.render.bdpt_config import BDPTConfig
-from svlight.render.bdpt_render import render_bdpt
+from svlight.render.bdpt.config import BDPTConfig
+from svlight.render.bdpt.render import render_bdpt
 
 
 class BDPTIntegrator(mi.SamplingIntegrator):
@@ -64,7 +68,10 @@ class BDPTIntegrator(mi.SamplingIntegrator):
 
     def to_string(self) -> str:
         c = self.config
-        return f"BDPTIntegrator[max_depth={c.max_depth}, rr_depth={c.rr_depth}, hide_emitters={c.hide_emitters}]"
+        return (
+            f"BDPTIntegrator[max_depth={c.max_depth}, bidir_depth={c.bidir_depth}, "
+            f"rr_depth={c.rr_depth}, hide_emitters={c.hide_emitters}]"
+        )
 
 
 def _scalar_int(value: Any) -> int:
