@@ -1,9 +1,11 @@
-"""Semantic labels inferred from shape names, shared by the file-based scene sources.
+"""Semantic labels inferred from names (shape, material, texture file), shared by the file-based sources.
 
 A name is split into lower-case word tokens (on punctuation, digits and camelCase).
 A "window" token wins, then a light token ("ceiling_light" is a light, not a ceiling),
-then the first other token found in the vocabulary below. Names without a known token
-give ``None`` and the caller decides (emitter -> "light", else "other").
+then the first other token found in the vocabulary below. A name with no such token is
+searched for vocabulary words of five letters or more inside its tokens ("backwall",
+"woodfloor", "diningtable"), with the same preference. Names without a known word give
+``None`` and the caller decides (emitter -> "light", else "other").
 """
 
 from __future__ import annotations
@@ -11,21 +13,41 @@ from __future__ import annotations
 import re
 
 _VOCABULARY: dict[str, str] = {
-    **dict.fromkeys(("wall", "walls"), "wall"),
-    **dict.fromkeys(("floor", "floors", "ground"), "floor"),
+    **dict.fromkeys(
+        ("wall", "walls", "baseboard", "skirting", "column", "columns", "pillar", "pillars", "arch", "arches",
+         "beam", "beams", "brick", "bricks", "plaster", "wallpaper"),
+        "wall",
+    ),
+    **dict.fromkeys(("floor", "floors", "flooring", "ground", "parquet", "laminate", "carpet", "stairs", "stair",
+                     "step", "steps"), "floor"),
     **dict.fromkeys(("ceiling", "ceil", "roof"), "ceiling"),
-    **dict.fromkeys(("window", "windows"), "window"),
-    **dict.fromkeys(("door", "doors"), "door"),
-    **dict.fromkeys(("light", "lights", "lamp", "emitter", "bulb", "luminaire", "chandelier"), "light"),
+    **dict.fromkeys(("window", "windows", "windowpane", "pane", "glazing", "skylight"), "window"),
+    **dict.fromkeys(("door", "doors", "doorframe", "doorway"), "door"),
+    **dict.fromkeys(
+        ("light", "lights", "lamp", "lamps", "emitter", "bulb", "lightbulb", "luminaire", "chandelier", "sconce",
+         "lantern", "spotlight", "downlight"),
+        "light",
+    ),
     **dict.fromkeys(
         (
-            "table", "desk", "chair", "sofa", "couch", "bed", "shelf", "bookshelf", "cabinet",
-            "wardrobe", "dresser", "stool", "bench", "furniture", "nightstand", "armchair", "cupboard",
+            # furniture
+            "table", "desk", "chair", "chairs", "sofa", "couch", "bed", "shelf", "shelves", "bookshelf",
+            "bookcase", "cabinet", "cabinets", "wardrobe", "closet", "dresser", "drawer", "drawers", "stool",
+            "bench", "furniture", "nightstand", "armchair", "cupboard", "counter", "countertop", "sideboard",
+            "ottoman", "mattress", "headboard", "seat", "sink", "bathtub", "bath", "tub", "shower", "toilet",
+            "fridge", "refrigerator", "oven", "stove", "cooker", "microwave", "dishwasher", "piano",
+            "fireplace", "radiator", "tv", "television", "monitor", "computer", "laptop", "speaker",
+            # decor
+            "plant", "plants", "vase", "pot", "rug", "curtain", "curtains", "blind", "blinds", "painting",
+            "picture", "frame", "poster", "mirror", "book", "books", "pillow", "cushion", "blanket", "clock",
+            "sculpture", "statue", "candle", "bowl", "cup", "plate", "bottle", "basket", "towel", "flower",
+            "flowers", "leaf", "leaves", "decor", "decoration", "ornament", "kettle",
         ),
         "furniture",
     ),
 }
-
+_SUBSTRING_MIN = 5  # shorter words ("bed", "pot", "tub") would match inside unrelated tokens
+_SUBSTRING_WORDS = sorted((w for w in _VOCABULARY if len(w) >= _SUBSTRING_MIN), key=len, reverse=True)
 _TOKEN = re.compile(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])")
 
 
@@ -34,9 +56,14 @@ def name_tokens(name: str) -> list[str]:
     return [t.lower() for t in _TOKEN.findall(name)]
 
 
-def infer_label(name: str) -> str | None:
-    """The label the tokens of ``name`` point to, or None."""
-    labels = [_VOCABULARY[t] for t in name_tokens(name) if t in _VOCABULARY]
+def infer_label(name: str | None) -> str | None:
+    """The label the words of ``name`` point to, or None."""
+    if not name:
+        return None
+    tokens = name_tokens(name)
+    labels = [_VOCABULARY[t] for t in tokens if t in _VOCABULARY]
+    if not labels:
+        labels = [_VOCABULARY[w] for t in tokens for w in _SUBSTRING_WORDS if w in t]
     for preferred in ("window", "light"):
         if preferred in labels:
             return preferred

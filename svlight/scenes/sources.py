@@ -1,22 +1,33 @@
 """The scene-source API the ingest stage calls: list the houses of a config, load one.
 
 ``cfg`` is the scenes config section (duck-typed): ``source`` ("procedural" | "mesh" |
-"mitsuba_xml"), ``n_houses``, ``seed``, ``paths`` (files or folders: folders are scanned,
-not recursively, for ``*.toml`` sidecars or ``*.xml`` scenes) and ``procedural`` (fields of
-``ProceduralParams``; ``n_rooms`` 0 or None draws the count). File sources list every file
-found, sorted, capped at ``max_files`` when it is positive (``n_houses`` is the procedural
-count only, so a folder of 500 houses is never cut to a procedural default).
+"mitsuba_xml"), ``n_houses``, ``seed``, ``paths``, ``max_files``, ``allow_outside_paths`` and
+``procedural`` (fields of ``ProceduralParams``; ``n_rooms`` 0 or None draws the count).
+
+``paths`` holds files or folders. A folder is scanned, with its immediate subfolders (the
+one-folder-per-scene layout), for ``*.toml`` sidecars and the mesh files no sidecar names
+(mesh source), or for ``*.xml`` scenes that no other listed XML includes (XML source).
+Every file found is listed, sorted, capped at ``max_files`` when it is positive
+(``n_houses`` is the procedural count only). A folder with nothing to list, a path that
+does not exist and is not a scene file, or an empty ``paths`` is a configuration error
+(``SceneError`` at listing time: the build stops before it starts).
+
+House ids: the sidecar's ``house_id``, else the file stem, or the folder name when the stem
+is generic (``kitchen/scene.xml`` -> ``kitchen``; ``svlight.scenes.house_ids``). Two files
+claiming one id are both listed: each becomes an ingest unit that fails on its own.
 
 A house's ``digest`` is the sha256 of its content (sidecar + mesh files, XML + the files
 it names, or the generator version + params + seed), so unit keys follow content, not
 paths. A listed file that does not exist gets ``digest = "missing:<path>"``: its unit
-exists and fails with a clear SceneError when loaded.
+exists and fails with a clear SceneError when loaded. Files outside a sidecar's folder are
+refused when loaded unless ``allow_outside_paths`` (and are left out of the digest).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -24,8 +35,10 @@ from typing import Any
 
 import numpy as np
 
-from svlight.scenes.meshfile import load_mesh_house, mesh_files, read_sidecar
-from svlight.scenes.mitsuba_xml import load_xml_house, referenced_files
+from svlight.scenes.house_ids import default_house_id
+from svlight.scenes.meshfile import READ_FORMATS, load_mesh_house, mesh_files, read_sidecar, referenced_files
+from svlight.scenes.mitsuba_xml import load_xml_house
+from svlight.scenes.mitsuba_xml import referenced_files as referenced_files_xml
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
 from svlight.scenes.validate import scene_error, validate_record
@@ -43,24 +56,22 @@ class HouseRef:
 
 
 def list_houses(cfg: Any) -> list[HouseRef]:
-    """Every house the config names, in a stable order."""
+    """Every house the config names, in a stable order; SceneError when a file source yields none."""
     source = str(cfg.source)
     if source == "procedural":
         params = procedural_params(cfg.procedural)
         return [_procedural_ref(int(cfg.seed), i, params) for i in range(int(cfg.n_houses))]
     if source not in _SUFFIX:
         raise ValueError(f"unknown scene source {source!r} (one of {', '.join(SOURCES)})")
-    files = _scan(list(cfg.paths), _SUFFIX[source])
+    paths = [str(p) for p in cfg.paths]
+    if not paths:
+        raise SceneError(f"scenes.paths is empty: scenes.source = {source!r} needs files or folders to read")
+    files = _scan(paths, source)
     cap = int(getattr(cfg, "max_files", 0) or 0)
     if cap > 0:
         files = files[:cap]
-    refs = [_file_ref(source, f) for f in files]
-    seen: dict[str, str] = {}
-    for ref in refs:
-        if ref.house_id in seen:
-            raise SceneError(f"{ref.location}: house_id '{ref.house_id}' is also used by {seen[ref.house_id]}")
-        seen[ref.house_id] = ref.location
-    return refs
+    allow = _allow_outside(cfg)
+    return [_file_ref(source, f, allow) for f in files]
 
 
 def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
@@ -78,13 +89,13 @@ def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
             raise scene_error(origin, "procedural params differ from those it was listed with: list the houses again")
         record = generate_house(ref.house_id, seed, params)
     else:
-        current = _file_ref(ref.source, Path(ref.location)).digest
+        current = _file_ref(ref.source, Path(ref.location), _allow_outside(cfg)).digest
         if current != ref.digest:
             raise scene_error(
                 ref.location, "changed since it was listed (content digest differs): list the houses again"
             )
         if ref.source == "mesh":
-            record = load_mesh_house(ref.location)
+            record = load_mesh_house(ref.location, allow_outside=_allow_outside(cfg))
         elif ref.source == "mitsuba_xml":
             record = load_xml_house(ref.location, house_id=ref.house_id)
         else:
@@ -124,32 +135,82 @@ def _procedural_digest(params: ProceduralParams, seed: int) -> str:
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
 
 
-def _scan(paths: list[str], suffix: str) -> list[Path]:
-    """Files given directly, plus the ``*suffix`` files of given folders; sorted, no duplicates."""
+def _allow_outside(cfg: Any) -> bool:
+    return bool(getattr(cfg, "allow_outside_paths", False))
+
+
+def _scan(paths: list[str], source: str) -> list[Path]:
+    """Files given directly, plus the scene files of given folders and their subfolders; sorted, unique."""
     found: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            found += sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() == suffix)
+            in_folder = _scene_files(p, source)
+            if not in_folder:
+                raise SceneError(f"scenes.paths: folder {p} holds no {_WHAT[source]} (nor do its subfolders) "
+                                 f"for scenes.source = {source!r}")
+            found += in_folder
+        elif p.is_file() or _is_scene_file(p, source):
+            found.append(p)  # a missing scene file still becomes a (failing) unit
         else:
-            found.append(p)  # a missing file still becomes a (failing) unit
+            raise SceneError(f"scenes.paths: {p} does not exist (expected a folder or a {_WHAT[source]} file)")
     unique = {str(f): f for f in found}
     return [unique[k] for k in sorted(unique)]
 
 
-def _file_ref(source: str, path: Path) -> HouseRef:
+_WHAT = {"mesh": "sidecars (*.toml) or mesh files (" + ", ".join(READ_FORMATS) + ")",
+         "mitsuba_xml": "Mitsuba scenes (*.xml)"}
+
+
+def _is_scene_file(p: Path, source: str) -> bool:
+    suffix = p.suffix.lower()
+    return suffix == _SUFFIX[source] or (source == "mesh" and suffix in READ_FORMATS)
+
+
+def _scene_files(folder: Path, source: str) -> list[Path]:
+    """The houses of one folder and its immediate subfolders (parts of other houses left out)."""
+    files: list[Path] = []
+    for d in [folder, *sorted(x for x in folder.iterdir() if x.is_dir() and not x.name.startswith("."))]:
+        files += sorted(f for f in d.iterdir() if f.is_file() and _is_scene_file(f, source))
+    if source == "mesh":
+        named: set[Path] = set()
+        for f in files:
+            if f.suffix.lower() == ".toml":
+                try:
+                    named.update(x.resolve() for x in referenced_files(read_sidecar(f)))
+                except SceneError:
+                    continue  # its own unit reports the broken sidecar
+        return [f for f in files if f.suffix.lower() == ".toml" or f.resolve() not in named]
+    included: set[Path] = set()
+    for f in files:
+        included.update(_xml_includes(f))
+    return [f for f in files if f.resolve() not in included]
+
+
+def _xml_includes(path: Path) -> list[Path]:
+    """Files an XML scene pulls in with ``<include filename=...>`` (fragments, not houses)."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return []
+    return [(path.parent / el.get("filename", "")).resolve() for el in root.iter("include") if el.get("filename")]
+
+
+def _file_ref(source: str, path: Path, allow_outside: bool = False) -> HouseRef:
     if not path.is_file():
-        return HouseRef(path.stem, source, str(path), f"missing:{path}")
+        return HouseRef(default_house_id(path), source, str(path), f"missing:{path}")
     if source == "mesh":
         try:
             sidecar = read_sidecar(path)
         except SceneError:
             # Unreadable sidecar: keep the unit (its load reports the problem), keyed on its bytes.
-            return HouseRef(path.stem, source, str(path), _sha256([path]))
-        files = [path, *mesh_files(sidecar)]
+            return HouseRef(default_house_id(path), source, str(path), _sha256([path]))
         if not sidecar.mesh.is_file():
             return HouseRef(sidecar.house_id, source, str(path), f"missing:{sidecar.mesh}")
+        files = mesh_files(sidecar, allow_outside)
+        if not sidecar.implicit:
+            files = [path, *files]
         return HouseRef(sidecar.house_id, source, str(path), _sha256(files))
-    return HouseRef(path.stem, source, str(path), _sha256([path, *referenced_files(path)]))
+    return HouseRef(default_house_id(path), source, str(path), _sha256([path, *referenced_files_xml(path)]))
 
 
 def _sha256(files: list[Path]) -> str:
