@@ -1,7 +1,7 @@
 """The scene-source API the ingest stage calls: list the houses of a config, load one.
 
 ``cfg`` is the scenes config section (duck-typed): ``source`` ("procedural" | "mesh" |
-"mitsuba_xml"), ``n_houses``, ``seed``, ``paths``, ``max_files``, ``allow_outside_paths`` and
+"mitsuba_xml"), ``n_houses``, ``seed``, ``paths``, ``max_files``, ``allow_outside_files`` and
 ``procedural`` (fields of ``ProceduralParams``; ``n_rooms`` 0 or None draws the count).
 
 ``paths`` holds files or folders. A folder is scanned, with its immediate subfolders (the
@@ -20,7 +20,7 @@ A house's ``digest`` is the sha256 of its content (sidecar + mesh files, XML + t
 it names, or the generator version + params + seed), so unit keys follow content, not
 paths. A listed file that does not exist gets ``digest = "missing:<path>"``: its unit
 exists and fails with a clear SceneError when loaded. Files outside a sidecar's folder are
-refused when loaded unless ``allow_outside_paths`` (and are left out of the digest).
+refused when loaded unless ``allow_outside_files`` (and are left out of the digest).
 """
 
 from __future__ import annotations
@@ -136,7 +136,7 @@ def _procedural_digest(params: ProceduralParams, seed: int) -> str:
 
 
 def _allow_outside(cfg: Any) -> bool:
-    return bool(getattr(cfg, "allow_outside_paths", False))
+    return bool(getattr(cfg, "allow_outside_files", False))
 
 
 def _scan(paths: list[str], source: str) -> list[Path]:

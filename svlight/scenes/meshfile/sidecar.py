@@ -3,7 +3,7 @@
 A mesh file listed without a sidecar gets the defaults (``implicit_sidecar``). Every file a
 house reads — the mesh, OBJ ``mtllib`` files, MTL texture maps, glTF buffers and images —
 must lie inside the sidecar's folder (symlinks resolved) unless the caller allows paths
-outside it (config ``scenes.allow_outside_paths``): a scene file must not make svlight
+outside it (config ``scenes.allow_outside_files``): a scene file must not make svlight
 read ``/etc/passwd`` or ``../secret``.
 """
 
@@ -153,7 +153,7 @@ def check_inside(sidecar: Sidecar, files: list[Path], allow_outside: bool) -> No
             raise scene_error(
                 str(sidecar.path),
                 f"'{f}' is outside the scene folder {sidecar.folder.resolve()}: refused "
-                "(set scenes.allow_outside_paths = true to read files elsewhere)",
+                "(set scenes.allow_outside_files = true to read files elsewhere)",
             )
 
 
