@@ -112,8 +112,12 @@ def test_meshes_materials_emitters_and_camera(cornell: Path) -> None:
     np.testing.assert_allclose(s["left_wall"].reflectance, [0.6, 0.1, 0.1], atol=1e-6)
     np.testing.assert_allclose(s["tall_box"].reflectance, [0.25] * 3, atol=1e-6)
     np.testing.assert_allclose(s["side_table"].reflectance, [0.3, 0.2, 0.1], atol=1e-6)
-    assert s["ball"].reflectance == (0.5, 0.5, 0.5)
-    assert rec.meta["approximated_bsdfs"] == [{"shape": "ball", "bsdf": "SmoothConductor"}]
+    assert s["ball"].material.kind == "conductor" and s["ball"].material.conductor == "none"
+    assert s["ball"].material.roughness == 0.0 and s["ball"].reflectance == (1.0, 1.0, 1.0)  # Mitsuba's mirror
+    assert s["side_table"].material.kind == "plastic" and s["side_table"].material.distribution == "beckmann"
+    assert s["side_table"].material.roughness == pytest.approx(0.1**0.5)  # Mitsuba's default alpha 0.1
+    assert s["left_wall"].material.two_sided and not s["floor"].material.two_sided
+    assert "approximated" not in rec.meta
     np.testing.assert_allclose(s["ceiling_lamp"].emission, [8, 7, 6])
     np.testing.assert_allclose(s["panel"].emission, [2, 2, 2])
     assert not s["floor"].is_emitter
@@ -170,7 +174,8 @@ def test_envmap_environment_records_its_file(tmp_path: Path) -> None:
          '<shape type="instance" id="copy_1"><ref id="grp"/></shape>', "shape 'copy_1' (Instance) is not a mesh"),
         ('<emitter type="point" id="bulb"><point name="position" x="0" y="1" z="0"/></emitter>',
          "emitter 'bulb' (PointLight)"),
-        ("<shape type=", "Mitsuba could not load it"),
+        ("<shape type=", "not well-formed XML"),
+        ('<shape type="no_such_plugin" id="odd"/>', "Mitsuba could not load it"),
     ],
 )
 def test_unsupported_content_raises_scene_error_naming_file(tmp_path: Path, extra: str, fragment: str) -> None:

@@ -74,10 +74,9 @@ def test_mesh_folder_scan_ids_digests_and_stale_files(tmp_path: Path) -> None:
     assert list_houses(cfg)[1].digest != refs[1].digest
     with pytest.raises(SceneError, match="h1.toml: changed since it was listed"):
         load_house(refs[1], cfg)
-    # Two sidecars with one house_id would collide downstream.
+    # Two sidecars with one house_id are both listed (the ingest plan fails each unit, not the build).
     shutil.copy(tmp_path / "h0.toml", tmp_path / "h0_copy.toml")
-    with pytest.raises(SceneError, match="house_id 'house_0' is also used"):
-        list_houses(cfg)
+    assert [r.house_id for r in list_houses(cfg)].count("house_0") == 2
 
 
 def test_missing_mesh_keeps_a_failing_unit(tmp_path: Path) -> None:

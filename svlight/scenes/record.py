@@ -18,6 +18,7 @@ import numpy as np
 
 LABELS = ("wall", "floor", "ceiling", "window", "door", "furniture", "light", "other")
 MATERIAL_KINDS = ("diffuse", "plastic", "principled", "conductor", "dielectric", "thin_dielectric")
+MICROFACET_DISTRIBUTIONS = ("ggx", "beckmann")
 TEXTURE_KEY_LENGTH = 24
 
 
@@ -27,7 +28,14 @@ class SceneError(ValueError):
 
 @dataclass(frozen=True)
 class Material:
-    """What a source says about a surface's BSDF (the renderer maps it to a Mitsuba plugin)."""
+    """What a source says about a surface's BSDF (``render.scene_builder`` maps it to Mitsuba).
+
+    ``base_color`` (times its texture) is the diffuse albedo (diffuse, plastic), the base
+    colour (principled), the specular reflectance or tint of a preset (conductor: use
+    (1, 1, 1) for the bare preset) and the transmittance tint (dielectrics: (1, 1, 1) for
+    clear glass). Plastic's specular reflectance is ``2 * specular`` (0.5 = Mitsuba's 1.0).
+    ``roughness`` 0 selects the smooth plugin.
+    """
 
     kind: str = "diffuse"
     base_color: tuple[float, float, float] = (0.5, 0.5, 0.5)  # linear RGB; diffuse albedo / base colour / tint
@@ -40,10 +48,14 @@ class Material:
     opacity: float = 1.0  # alpha; < 1 mixes with a null BSDF (leaves, curtains)
     two_sided: bool = True
     name: str = ""  # the source's material name (labels use it)
+    distribution: str = "ggx"  # microfacet distribution of rough plastic / conductor / dielectric
 
     def __post_init__(self) -> None:
         if self.kind not in MATERIAL_KINDS:
             raise ValueError(f"material kind '{self.kind}' is not one of {', '.join(MATERIAL_KINDS)}")
+        if self.distribution not in MICROFACET_DISTRIBUTIONS:
+            raise ValueError(f"microfacet distribution '{self.distribution}' is not one of "
+                             f"{', '.join(MICROFACET_DISTRIBUTIONS)}")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from svlight.scenes.meshfile import load_mesh_house, mesh_files, read_sidecar
-from svlight.scenes.mitsuba_xml import load_xml_house, referenced_files
+from svlight.scenes.mitsuba_xml import load_xml_house, referenced_files, xml_house_id
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
 from svlight.scenes.validate import scene_error, validate_record
@@ -54,13 +54,8 @@ def list_houses(cfg: Any) -> list[HouseRef]:
     cap = int(getattr(cfg, "max_files", 0) or 0)
     if cap > 0:
         files = files[:cap]
-    refs = [_file_ref(source, f) for f in files]
-    seen: dict[str, str] = {}
-    for ref in refs:
-        if ref.house_id in seen:
-            raise SceneError(f"{ref.location}: house_id '{ref.house_id}' is also used by {seen[ref.house_id]}")
-        seen[ref.house_id] = ref.location
-    return refs
+    # Two files claiming one house id are both listed: the ingest plan fails each unit, not the build.
+    return [_file_ref(source, f) for f in files]
 
 
 def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
@@ -86,7 +81,8 @@ def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
         if ref.source == "mesh":
             record = load_mesh_house(ref.location)
         elif ref.source == "mitsuba_xml":
-            record = load_xml_house(ref.location, house_id=ref.house_id)
+            record = load_xml_house(ref.location, house_id=ref.house_id,
+                                    allow_outside=bool(getattr(cfg, "allow_outside_files", False)))
         else:
             raise ValueError(f"unknown scene source {ref.source!r}")
         origin = ref.location
@@ -138,7 +134,8 @@ def _scan(paths: list[str], suffix: str) -> list[Path]:
 
 def _file_ref(source: str, path: Path) -> HouseRef:
     if not path.is_file():
-        return HouseRef(path.stem, source, str(path), f"missing:{path}")
+        return HouseRef(xml_house_id(path) if source == "mitsuba_xml" else path.stem, source, str(path),
+                        f"missing:{path}")
     if source == "mesh":
         try:
             sidecar = read_sidecar(path)
@@ -149,7 +146,7 @@ def _file_ref(source: str, path: Path) -> HouseRef:
         if not sidecar.mesh.is_file():
             return HouseRef(sidecar.house_id, source, str(path), f"missing:{sidecar.mesh}")
         return HouseRef(sidecar.house_id, source, str(path), _sha256(files))
-    return HouseRef(path.stem, source, str(path), _sha256([path, *referenced_files(path)]))
+    return HouseRef(xml_house_id(path), source, str(path), _sha256([path, *referenced_files(path)]))
 
 
 def _sha256(files: list[Path]) -> str:

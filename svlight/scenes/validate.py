@@ -38,18 +38,19 @@ def validate_record(record: SceneRecord, origin: str) -> None:
         _check_shape(shape, origin)
     if not any(s.is_emitter or s.is_window for s in record.shapes) and not record.environment:
         raise scene_error(origin, "no light: no emitter, no window and no environment emitter")
+    hint = str(record.meta.get("unit_hint", "set unit in the sidecar"))  # where this source sets its unit
     lo, hi = record.bbox()
     extent, height = float(np.max(hi - lo)), float(hi[1] - lo[1])
     if extent > MAX_EXTENT_M or height > MAX_HEIGHT_M:
         what = f"largest extent is {extent:.4g} m" if extent > MAX_EXTENT_M else f"height is {height:.4g} m"
         raise scene_error(
             origin,
-            f"{what}: looks like centimetres/millimetres — set unit in the sidecar "
+            f"{what}: looks like centimetres/millimetres — {hint} "
             "(e.g. unit = 0.01 for centimetres)",
         )
     if extent < MIN_EXTENT_M:
         raise scene_error(
-            origin, f"largest extent is {extent:.4g} m, too small for a house — check unit in the sidecar"
+            origin, f"largest extent is {extent:.4g} m, too small for a house — {hint.replace('set', 'check', 1)}"
         )
 
 

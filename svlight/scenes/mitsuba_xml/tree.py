@@ -1,0 +1,196 @@
+"""The XML text of a Mitsuba scene, reduced to what svlight takes from it before Mitsuba loads it.
+
+- ``<default name=.. value=..>`` parameters are substituted (``$name`` in any attribute);
+  a ``$name`` without a default is an error naming it.
+- ``<include filename=..>`` is spliced in place (recursively).
+- Every ``filename`` (includes, meshes, textures, envmaps) is resolved against the scene's
+  folder and made absolute; one that leaves the folder is refused unless allowed.
+- Render settings svlight never uses are dropped: ``<integrator>``, top-level ``<film>``,
+  ``<sampler>``, ``<rfilter>``. A sensor keeps only its pose (``to_world``), field of view
+  (``fov``, ``fov_axis``, ``focal_length``) and its film's width and height (``fov_axis``
+  needs the aspect); perspective-like sensors (``thinlens``) become ``perspective``, others
+  are dropped and listed.
+- Unnamed top-level shapes get ids ``AUTO_ID_PREFIX<n>`` so each loaded shape can be traced
+  back to its element (its BSDF, its mesh file).
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from svlight.scenes.validate import scene_error
+
+AUTO_ID_PREFIX = "svlight_shape_"
+MAX_INCLUDE_DEPTH = 16
+_DROPPED = ("integrator", "film", "sampler", "rfilter")
+_PERSPECTIVE_SENSORS = ("perspective", "thinlens")
+_KEPT_SENSOR_PROPS = ("fov", "fov_axis", "focal_length")
+_PARAM = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
+
+
+@dataclass
+class SceneTree:
+    """The reduced scene: its root element and what was dropped on the way."""
+
+    path: Path
+    root: ET.Element
+    ids: dict[str, ET.Element]  # top-level (and included) elements by id, for <ref>
+    shapes: dict[str, ET.Element]  # every top-level shape element by its (possibly generated) id
+    files: list[Path] = field(default_factory=list)  # every file the scene names, in order
+    dropped: list[str] = field(default_factory=list)  # render settings left out, for the record's meta
+
+    def text(self) -> str:
+        return ET.tostring(self.root, encoding="unicode")
+
+    def resolve(self, el: ET.Element) -> ET.Element:
+        """``el`` itself, or the element a ``<ref id=..>`` points to."""
+        seen = 0
+        while el.tag == "ref":
+            target = self.ids.get(el.get("id", ""))
+            if target is None or seen > 32:
+                raise scene_error(str(self.path), f"<ref id='{el.get('id')}'> names no element")
+            el, seen = target, seen + 1
+        return el
+
+
+def read_tree(path: Path, allow_outside: bool = False) -> SceneTree:
+    """Parse and reduce the scene file ``path`` (raises SceneError naming the file)."""
+    folder = path.resolve().parent
+    root = _parse(path)
+    defaults = {d.get("name"): d.get("value", "") for d in root.iter("default") if d.get("name")}
+    files: list[Path] = []
+    _expand(root, path, folder, defaults, allow_outside, files, depth=0)
+    tree = SceneTree(path, root, {}, {}, files)
+    _drop_render_settings(tree)
+    _index(tree)
+    return tree
+
+
+def referenced_paths(path: Path) -> list[Path]:
+    """Every existing file the scene names (includes, meshes, textures), for content digests."""
+    try:
+        return [f for f in read_tree(path, allow_outside=True).files if f.is_file()]
+    except Exception:  # an unreadable scene still gets a digest; its load reports the cause
+        return []
+
+
+def _parse(path: Path) -> ET.Element:
+    try:
+        return ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise scene_error(str(path), f"not well-formed XML: {exc}") from None
+    except OSError as exc:
+        raise scene_error(str(path), f"cannot be read: {exc.strerror or exc}") from None
+
+
+def _substitute(el: ET.Element, defaults: dict[str, str], where: Path) -> None:
+    for name, value in el.attrib.items():
+        if "$" in value:
+            def repl(m: re.Match) -> str:
+                if m.group(1) not in defaults:
+                    raise scene_error(str(where), f"parameter ${m.group(1)} has no <default name='{m.group(1)}'>")
+                return defaults[m.group(1)]
+
+            el.set(name, _PARAM.sub(repl, value))
+
+
+def _inside(p: Path, folder: Path) -> bool:
+    try:
+        p.resolve().relative_to(folder)
+        return True
+    except ValueError:
+        return False
+
+
+def _file(value: str, base: Path, folder: Path, allow_outside: bool, where: Path, files: list[Path]) -> Path:
+    p = Path(value) if Path(value).is_absolute() else base / value
+    if not allow_outside and not _inside(p, folder):
+        raise scene_error(
+            str(where), f"file '{value}' is outside the scene's folder {folder} "
+            "(set scenes.allow_outside_files = true to allow it)"
+        )
+    p = p.resolve()
+    if p not in files:
+        files.append(p)
+    return p
+
+
+def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, str], allow_outside: bool,
+            files: list[Path], depth: int) -> None:
+    """Substitute parameters, make filenames absolute and splice includes, below ``parent``."""
+    base = where.resolve().parent
+    _substitute(parent, defaults, where)
+    i = 0
+    while i < len(parent):
+        el = parent[i]
+        _substitute(el, defaults, where)
+        if el.tag == "include":
+            if depth >= MAX_INCLUDE_DEPTH:
+                raise scene_error(str(where), f"includes nest deeper than {MAX_INCLUDE_DEPTH} (a cycle?)")
+            inc = _file(el.get("filename", ""), base, folder, allow_outside, where, files)
+            if not inc.is_file():
+                raise scene_error(str(where), f"included file '{el.get('filename')}' not found")
+            inc_root = _parse(inc)
+            for d in inc_root.iter("default"):
+                defaults.setdefault(d.get("name"), d.get("value", ""))
+            _expand(inc_root, inc, folder, defaults, allow_outside, files, depth + 1)
+            parent.remove(el)
+            for k, child in enumerate(list(inc_root)):
+                parent.insert(i + k, child)
+            i += len(inc_root)
+            continue
+        if el.tag == "default":
+            parent.remove(el)
+            continue
+        if el.tag == "string" and el.get("name") == "filename" and el.get("value"):
+            el.set("value", str(_file(el.get("value"), base, folder, allow_outside, where, files)))
+        _expand(el, where, folder, defaults, allow_outside, files, depth)
+        i += 1
+
+
+def _drop_render_settings(tree: SceneTree) -> None:
+    root = tree.root
+    for el in list(root):
+        if el.tag in _DROPPED:
+            root.remove(el)
+            tree.dropped.append(f"{el.tag} {el.get('type', '')}".strip())
+        elif el.tag == "sensor":
+            kind = el.get("type", "")
+            if kind not in _PERSPECTIVE_SENSORS:
+                root.remove(el)
+                tree.dropped.append(f"sensor {kind} (not a perspective camera)")
+                continue
+            _reduce_sensor(el)
+
+
+def _reduce_sensor(el: ET.Element) -> None:
+    size = []
+    for film in el.findall("film"):
+        size = [c for c in film if c.tag == "integer" and c.get("name") in ("width", "height")]
+    kept = [c for c in el if (c.tag == "transform" and c.get("name") == "to_world")
+            or (c.get("name") in _KEPT_SENSOR_PROPS and c.tag in ("float", "string"))]
+    for c in list(el):
+        el.remove(c)
+    el.attrib = {"type": "perspective", **({"id": el.get("id")} if el.get("id") else {})}
+    el.extend(kept)
+    film = ET.SubElement(el, "film", {"type": "hdrfilm"})
+    film.extend(size)
+
+
+def _index(tree: SceneTree) -> None:
+    n = 0
+    for el in tree.root:
+        if el.get("id"):
+            tree.ids[el.get("id")] = el
+    for el in tree.root:
+        if el.tag != "shape":
+            continue
+        if not el.get("id"):
+            while f"{AUTO_ID_PREFIX}{n}" in tree.ids:
+                n += 1
+            el.set("id", f"{AUTO_ID_PREFIX}{n}")
+            tree.ids[el.get("id")] = el
+        tree.shapes[el.get("id")] = el
