@@ -37,7 +37,7 @@ import numpy as np
 
 from svlight.scenes.house_ids import default_house_id
 from svlight.scenes.meshfile import READ_FORMATS, load_mesh_house, mesh_files, read_sidecar, referenced_files
-from svlight.scenes.mitsuba_xml import load_xml_house
+from svlight.scenes.mitsuba_xml import load_xml_house, xml_house_id
 from svlight.scenes.mitsuba_xml import referenced_files as referenced_files_xml
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
@@ -97,7 +97,7 @@ def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
         if ref.source == "mesh":
             record = load_mesh_house(ref.location, allow_outside=_allow_outside(cfg))
         elif ref.source == "mitsuba_xml":
-            record = load_xml_house(ref.location, house_id=ref.house_id)
+            record = load_xml_house(ref.location, house_id=ref.house_id, allow_outside=_allow_outside(cfg))
         else:
             raise ValueError(f"unknown scene source {ref.source!r}")
         origin = ref.location
@@ -197,7 +197,8 @@ def _xml_includes(path: Path) -> list[Path]:
 
 def _file_ref(source: str, path: Path, allow_outside: bool = False) -> HouseRef:
     if not path.is_file():
-        return HouseRef(default_house_id(path), source, str(path), f"missing:{path}")
+        return HouseRef(xml_house_id(path) if source == "mitsuba_xml" else default_house_id(path), source,
+                        str(path), f"missing:{path}")
     if source == "mesh":
         try:
             sidecar = read_sidecar(path)
@@ -210,7 +211,7 @@ def _file_ref(source: str, path: Path, allow_outside: bool = False) -> HouseRef:
         if not sidecar.implicit:
             files = [path, *files]
         return HouseRef(sidecar.house_id, source, str(path), _sha256(files))
-    return HouseRef(default_house_id(path), source, str(path), _sha256([path, *referenced_files_xml(path)]))
+    return HouseRef(xml_house_id(path), source, str(path), _sha256([path, *referenced_files_xml(path)]))
 
 
 def _sha256(files: list[Path]) -> str:
