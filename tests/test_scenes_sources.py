@@ -125,3 +125,66 @@ def test_committed_smoke_house_loads_validates_and_matches_the_generator() -> No
     for room in (0, 1):
         assert sum(n.startswith(f"room{room}_light_") for n in names) == 1
         assert any(n.startswith(f"room{room}_table_") for n in names)
+
+
+def test_folder_per_scene_layouts_get_folder_ids_and_sidecar_meshes_are_not_listed_twice(tmp_path: Path) -> None:
+    from mesh_fixtures import write_obj_room
+
+    for folder in ("kitchen", "bedroom"):
+        write_obj_room(tmp_path / folder, name="model")  # <dir>/model.obj, no sidecar
+    write_obj_room(tmp_path, name="loft")  # a bare OBJ at the top level
+    write_mesh_house(generate_house("attic_house", 3, ProceduralParams(n_rooms=1)), str(tmp_path / "attic" / "a.glb"))
+    refs = list_houses(_cfg(source="mesh", paths=[str(tmp_path)]))
+    assert sorted((r.house_id, Path(r.location).name) for r in refs) == [
+        ("attic_house", "a.toml"), ("bedroom", "model.obj"), ("kitchen", "model.obj"), ("loft", "loft.obj")]
+    kitchen = next(r for r in refs if r.house_id == "kitchen")
+    record = load_house(kitchen, _cfg(source="mesh", paths=[str(tmp_path)]))
+    assert record.house_id == "kitchen" and record.textures
+    # The texture is part of the content digest.
+    png = tmp_path / "kitchen" / "textures" / "oak floor.png"
+    png.write_bytes(png.read_bytes() + b"\0")
+    assert next(r for r in list_houses(_cfg(source="mesh", paths=[str(tmp_path)]))
+                if r.house_id == "kitchen").digest != kitchen.digest
+
+
+@pytest.mark.parametrize("source", ["mesh", "mitsuba_xml"])
+def test_a_folder_without_houses_or_no_paths_is_a_config_error_naming_it(tmp_path: Path, source: str) -> None:
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "empty" / "readme.txt").write_text("no scenes here")
+    with pytest.raises(SceneError, match=f"scenes.paths: folder {tmp_path / 'empty'} holds no"):
+        list_houses(_cfg(source=source, paths=[str(tmp_path / "empty")]))
+    with pytest.raises(SceneError, match="scenes.paths is empty"):
+        list_houses(_cfg(source=source, paths=[]))
+    with pytest.raises(SceneError, match=f"scenes.paths: {tmp_path / 'typo'} does not exist"):
+        list_houses(_cfg(source=source, paths=[str(tmp_path / "typo")]))
+
+
+def test_sidecar_paths_outside_the_scene_folder_are_refused_unless_allowed(tmp_path: Path) -> None:
+    from mesh_fixtures import write_obj_room
+
+    secret = tmp_path / "secret"
+    secret.mkdir()
+    (secret / "passwd.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = tmp_path / "scene"
+    scene.mkdir()
+    (scene / "evil.toml").write_text(f'mesh = "{secret / "passwd.obj"}"\n')
+    cfg = _cfg(source="mesh", paths=[str(scene / "evil.toml")])
+    (ref,) = list_houses(cfg)
+    with pytest.raises(SceneError, match=r"evil\.toml: '.*passwd\.obj' is outside the scene folder .*: "
+                                         r"refused \(set scenes\.allow_outside_files = true"):
+        load_house(ref, cfg)
+    # The outside file is not read into the digest either.
+    before = ref.digest
+    (secret / "passwd.obj").write_text("v 0 0 0\nv 2 0 0\nv 0 2 0\nf 1 2 3\n")
+    assert list_houses(cfg)[0].digest == before
+    allowed = _cfg(source="mesh", paths=[str(scene / "evil.toml")], allow_outside_files=True)
+    (ref,) = list_houses(allowed)
+    with pytest.raises(SceneError, match="no light"):  # read this time: it fails on its content
+        load_house(ref, allowed)
+    # An MTL reached through ../ is refused the same way.
+    obj = write_obj_room(tmp_path / "room2", name="model")
+    obj.write_text(obj.read_text().replace("mtllib model.mtl", "mtllib ../room2_shared.mtl"))
+    (tmp_path / "room2_shared.mtl").write_text((tmp_path / "room2" / "model.mtl").read_text())
+    cfg = _cfg(source="mesh", paths=[str(obj)])
+    with pytest.raises(SceneError, match=r"room2_shared\.mtl' is outside the scene folder"):
+        load_house(list_houses(cfg)[0], cfg)

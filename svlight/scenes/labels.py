@@ -3,8 +3,9 @@
 A name is split into lower-case word tokens (on punctuation, digits and camelCase).
 A "window" token wins, then a light token ("ceiling_light" is a light, not a ceiling),
 then the first other token found in the vocabulary below. A name with no such token is
-searched for vocabulary words of five letters or more inside its tokens ("backwall",
-"woodfloor", "diningtable"), with the same preference. Names without a known word give
+searched for vocabulary words of five letters or more (and a few shorter ones: wall, door,
+lamp, desk, sofa, sink, roof) inside its tokens ("backwall", "woodfloor", "diningtable"),
+with the same preference. Names without a known word give
 ``None`` and the caller decides (emitter -> "light", else "other").
 """
 
@@ -46,8 +47,10 @@ _VOCABULARY: dict[str, str] = {
         "furniture",
     ),
 }
-_SUBSTRING_MIN = 5  # shorter words ("bed", "pot", "tub") would match inside unrelated tokens
-_SUBSTRING_WORDS = sorted((w for w in _VOCABULARY if len(w) >= _SUBSTRING_MIN), key=len, reverse=True)
+_SUBSTRING_MIN = 5  # shorter words ("bed", "pot", "arch") would match inside unrelated tokens ...
+_SUBSTRING_SHORT = ("wall", "door", "lamp", "desk", "sofa", "sink", "roof")  # ... except these
+_SUBSTRING_WORDS = sorted((w for w in _VOCABULARY if len(w) >= _SUBSTRING_MIN or w in _SUBSTRING_SHORT),
+                          key=len, reverse=True)
 _TOKEN = re.compile(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])")
 
 
