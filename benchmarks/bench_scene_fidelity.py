@@ -1,0 +1,277 @@
+"""Fidelity of svlight on public third-party scenes: issue 9's must-hold figures, one block per scene.
+
+    python benchmarks/bench_scene_fidelity.py SCENE [SCENE ...] [--work DIR] [--width 64] [--spp 64]
+
+SCENE is a Mitsuba XML file, a mesh file (OBJ, GLB, ...) or a mesh sidecar (.toml); the scenes
+are not in the repository (docs/public_scenes.md says where to get the ones we measured). Each
+scene is built by the real pipeline (``svlight build --until probe_sampling``, one house, e = 300
+for every light, small images) in ``--work``, then measured:
+
+- ingest: ok, or the failed unit's one-line reason;
+- xml camera (XML scenes with a sensor): the ingested record rendered by svlight from the file's
+  own camera before any rescaling, against ``mi.load_file`` of the same file at the same size and
+  spp: ratio of mean radiance, per-pixel relative RMSE, and the same RMSE between two Mitsuba
+  renders of different seeds (the noise floor);
+- albedo: for each planar textured shape, the camera albedo AOV's mean over it (seen head-on,
+  everything else removed) over the texture's mean sampled uniformly over its area x base colour;
+- emitters: how many emit into open space (a ray from the emitting side travels >= 5 cm; for
+  one-sided emitters the back is not counted);
+- luminance: median over the pipeline's camera images of their median luminance, over 0.18;
+- placement: cameras and kept probes below the floor (a ray straight down meets no
+  upward-facing surface) or outside (fewer than 70 % of 64 rays in all directions hit
+  geometry), and kept probes within 5 cm of an emitter — ray casts made here, independent of
+  the stages' own rules.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+MIDDLE_GREY = 0.18
+INSIDE_MIN = 0.7
+EMITTER_CLEARANCE_M = 0.05
+ON_EMITTER_M = 0.05
+MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".toml")
+
+
+def scene_config(scene: Path, args: argparse.Namespace) -> str:
+    source = "mitsuba_xml" if scene.suffix.lower() == ".xml" else "mesh"
+    return "\n".join([
+        "[scenes]", f'source = "{source}"', f"paths = [{json.dumps(str(scene))}]",
+        "[panoramas]", "count = 2", "height = 32", "width = 64",
+        "[lights]", "scale_range = [300.0, 300.0]", f"pilot_spp = {args.spp}",
+        "[cameras]", f"per_room = {args.per_room}", f"min_headroom_m = {args.min_headroom}",
+        f"min_room_area_m2 = {args.min_room_area}",
+        "[camera_render]", f"width = {args.width}", f"height = {args.width * 3 // 4}", f"spp = {args.spp}",
+    ]) + "\n"
+
+
+def build(scene: Path, work: Path, args: argparse.Namespace) -> tuple[Path, str]:
+    work.mkdir(parents=True, exist_ok=True)
+    cfg = work / "config.toml"
+    cfg.write_text(scene_config(scene, args))
+    root = work / "root"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    res = subprocess.run([sys.executable, "-m", "svlight", "build", str(cfg), "--out", str(root), "--workers", "0",
+                          "--until", "probe_sampling"], capture_output=True, text=True, env=env, timeout=3600)
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith(("error:", "FAILED"))]
+    return root, f"exit {res.returncode}" + (f" ({errors[0]})" if errors else "")
+
+
+def rows(root: Path, stage: str, ok_only: bool = True) -> list[dict[str, Any]]:
+    from svlight.data_manifests.query import current_table
+    from svlight.pipeline.store import Store
+
+    if not root.exists():
+        return []
+    table = current_table(Store(str(root)), stage, ok_only=ok_only)
+    return [] if table is None else table.to_pylist()
+
+
+def load_record(root: Path, row: dict[str, Any]):
+    from svlight.pipeline.store import Store
+    from svlight.scenes.record import SceneRecord
+
+    store, rel = Store(str(root)), Store.unit_array_rel("ingest", row["unit_key"])
+    return SceneRecord.from_arrays(store.read_arrays(rel), store.read_attrs(rel))
+
+
+def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float] | None:
+    """svlight's render of the file's first sensor vs Mitsuba's own load of the file."""
+    import mitsuba as mi
+
+    from svlight.render.camera_render import render_camera
+
+    if scene.suffix.lower() != ".xml" or not record.viewpoints:
+        return None
+    vp = record.viewpoints[0]
+    width, height = args.width, args.width
+    params = {"res": str(width), "resx": str(width), "resy": str(height), "spp": str(args.xml_spp)}
+
+    def reference(seed: int) -> np.ndarray:
+        try:
+            s = mi.load_file(str(scene), optimize=False, **params)
+        except Exception:  # a file without these $defaults: its own film size
+            s = mi.load_file(str(scene), optimize=False)
+        return np.asarray(mi.render(s, spp=args.xml_spp, seed=seed), np.float64)[..., :3]
+
+    ref_a, ref_b = reference(1), reference(2)
+    h, w = ref_a.shape[:2]
+    pose = {"origin": list(vp.origin), "target": list(vp.target), "up": list(vp.up), "fov_deg": vp.fov_deg}
+    ours = render_camera(record, pose, width=w, height=h, spp=args.xml_spp, seed=3, aov_spp=1)["rgb"]
+    ours = np.asarray(ours, np.float64)
+    mean = ref_a.mean()
+    return {"mean_ratio": float(ours.mean() / mean), "rel_rmse": float(np.sqrt(np.mean((ours - ref_a) ** 2)) / mean),
+            "noise_rel_rmse": float(np.sqrt(np.mean((ref_b - ref_a) ** 2)) / mean), "size": f"{w}x{h}"}
+
+
+def textured_albedo(record) -> list[tuple[str, float]]:
+    """Albedo AOV mean / area-sampled texture mean for planar textured shapes (head-on view)."""
+    from svlight.render.camera_render import render_camera
+
+    out = []
+    for i, s in enumerate(record.shapes):
+        m = s.material
+        if m is None or m.base_color_texture is None or s.uvs is None:
+            continue
+        v = s.vertices.astype(np.float64)
+        centred = v - v.mean(0)
+        _, sv, vt = np.linalg.svd(centred, full_matrices=False)
+        if sv[-1] > 1e-3 * sv[0]:
+            continue  # not planar: no single head-on view
+        normal, extent = vt[-1], float(np.ptp(centred @ vt[0]) + np.ptp(centred @ vt[1]))
+        centre = v.mean(0)
+        up = vt[0] if abs(vt[0][1]) < 0.9 else vt[1]
+        pose = {"origin": list(centre + normal * 4 * extent), "target": list(centre), "up": list(up),
+                "fov_deg": 20.0}
+        others = [j for j in range(len(record.shapes)) if j != i]
+        aov = render_camera(record, pose, width=64, height=64, spp=1, aov_spp=16, removed=others,
+                            environment={"type": "constant", "radiance": [1.0, 1.0, 1.0]})["albedo"]
+        aov = np.asarray(aov, np.float64).reshape(64, 64, 3)
+        covered = aov.sum(-1) > 0
+        inner = covered[1:-1, 1:-1] & covered[:-2, 1:-1] & covered[2:, 1:-1] & covered[1:-1, :-2] & covered[1:-1, 2:]
+        if inner.sum() < 16:
+            continue
+        measured = aov[1:-1, 1:-1][inner].mean(0)
+        expected = np.asarray(m.base_color) * _area_texture_mean(s, record.textures[m.base_color_texture])
+        out.append((s.name, float(np.mean(measured / np.maximum(expected, 1e-9)))))
+    return out
+
+
+def _area_texture_mean(shape, texture, samples: int = 20000) -> np.ndarray:
+    rng = np.random.default_rng(0)
+    tri = shape.vertices.astype(np.float64)[shape.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    f = rng.choice(len(area), samples, p=area / area.sum())
+    r1, r2 = rng.random(samples), rng.random(samples)
+    a = 1 - np.sqrt(r1)
+    b = np.sqrt(r1) * (1 - r2)
+    uv = shape.uvs.astype(np.float64)[shape.faces[f]]
+    st = a[:, None] * uv[:, 0] + b[:, None] * uv[:, 1] + (1 - a - b)[:, None] * uv[:, 2]
+    lin = texture.linear()
+    h, w = lin.shape[:2]
+    x = np.floor((st[:, 0] % 1.0) * w).astype(int).clip(0, w - 1)
+    y = np.floor((1.0 - st[:, 1] % 1.0) * h).astype(int).clip(0, h - 1)  # v up, row 0 = top
+    px = lin[y, x]
+    return px[:, :3].mean(0) if px.shape[1] >= 3 else np.repeat(px[:, :1].mean(0), 3)
+
+
+def emitters_into_open_space(scene_mi, record) -> tuple[int, int]:
+    from svlight.render.raycast import cast_rays
+    from svlight.scenes.walls import face_normals
+
+    good = total = 0
+    for s in record.shapes:
+        if not s.is_emitter:
+            continue
+        total += 1
+        tri = s.vertices.astype(np.float64)[s.faces]
+        area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        n = face_normals(s.vertices, s.faces)
+        centres = tri.mean(1)
+        sides = [1.0, -1.0] if s.emitter_two_sided else [1.0]
+        free = np.zeros(len(tri))
+        for side in sides:
+            hits = cast_rays(scene_mi, centres + side * 1e-4 * n, side * n)
+            free = np.maximum(free, np.where(hits.hit, hits.t, np.inf) >= EMITTER_CLEARANCE_M)
+        good += int(np.sum(area * free) >= 0.5 * area.sum())
+    return good, total
+
+
+def placement(scene_mi, record, points: np.ndarray) -> dict[str, int]:
+    """Points with no upward-facing floor under them, outside the house, or within 5 cm of an emitter."""
+    from svlight.render.raycast import cast_rays
+
+    if len(points) == 0:
+        return {"below_floor": 0, "outside": 0, "on_emitter": 0}
+    dirs = _sphere(64)
+    below = outside = on_emitter = 0
+    emitters = {i for i, s in enumerate(record.shapes) if s.is_emitter}
+    for p in points:
+        down = cast_rays(scene_mi, p[None], np.array([[0.0, -1.0, 0.0]]))
+        up_facing = bool(down.hit[0]) and down.normal[0][1] > 0.5  # shading normal faces the ray origin
+        below += int(not up_facing)
+        hits = cast_rays(scene_mi, np.repeat(p[None], len(dirs), 0), dirs)
+        outside += int(hits.hit.mean() < INSIDE_MIN)
+        near = hits.hit & (hits.t < ON_EMITTER_M) & np.isin(hits.shape_index, list(emitters))
+        on_emitter += int(near.any())
+    return {"below_floor": below, "outside": outside, "on_emitter": on_emitter}
+
+
+def _sphere(count: int) -> np.ndarray:
+    i = np.arange(count) + 0.5
+    z = 1 - 2 * i / count
+    phi = np.pi * (1 + 5**0.5) * i
+    r = np.sqrt(1 - z * z)
+    return np.stack([r * np.cos(phi), z, r * np.sin(phi)], axis=1)
+
+
+def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]:
+    from svlight.render.scene_builder import build_scene
+
+    root, outcome = build(scene, work, args)
+    result: dict[str, Any] = {"scene": str(scene), "build": outcome}
+    ingest = rows(root, "ingest", ok_only=False)
+    if not ingest or ingest[0]["status"] != "ok":
+        result["ingest"] = "failed: " + (ingest[0]["error_message"] if ingest else outcome)
+        return result
+    row = ingest[0]
+    record = load_record(root, row)
+    result["ingest"] = (f"ok ({row['n_shapes']} shapes, {row['n_emitters']} emitters, {row['n_windows']} windows, "
+                        f"{len(record.textures)} textures)")
+    result["xml_camera"] = xml_camera(scene, record, args)
+    result["albedo"] = textured_albedo(record)
+    scene_mi = build_scene(record)
+    result["emitters_into_room"] = emitters_into_open_space(scene_mi, record)
+    lights = rows(root, "lights")
+    if lights:
+        result["normalisation"] = lights[0]["normalisation"]
+        result["sky"] = lights[0]["sky"]
+    images = rows(root, "render_camera")
+    if images:
+        medians = np.array([r["median_luminance"] for r in images])
+        result["median_luminance_over_target"] = float(np.median(medians) / MIDDLE_GREY)
+        result["images"] = len(images)
+    cams = rows(root, "cameras")
+    result["cameras"] = {"n": len(cams), **placement(scene_mi, record, np.array([c["origin"] for c in cams]))}
+    probes = [r for r in rows(root, "probe_sampling") if r.get("status") == "ok"]
+    result["kept_probes"] = {"n": len(probes),
+                             **placement(scene_mi, record, np.array([p["position"] for p in probes]))}
+    rejected = [r for r in rows(root, "probe_sampling") if r.get("status") != "ok"]
+    result["rejected_probes"] = len(rejected)
+    return result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenes", nargs="+", type=Path)
+    parser.add_argument("--work", type=Path, default=Path("bench_scene_fidelity_work"))
+    parser.add_argument("--width", type=int, default=64, help="camera image width (4:3)")
+    parser.add_argument("--spp", type=int, default=64)
+    parser.add_argument("--xml-spp", type=int, default=256, help="spp of the XML-camera comparison renders")
+    parser.add_argument("--per-room", type=int, default=2)
+    parser.add_argument("--min-headroom", type=float, default=2.0,
+                        help="cameras.min_headroom_m (a Cornell box is 1.99 m high: give 1.5)")
+    parser.add_argument("--min-room-area", type=float, default=1.0,
+                        help="cameras.min_room_area_m2 (a Cornell box's free floor is under 1 m2: give 0.2)")
+    args = parser.parse_args()
+
+    from svlight.render.variant import activate, choose_variant
+
+    activate(choose_variant("auto"))
+    for i, scene in enumerate(args.scenes):
+        result = measure(scene.resolve(), args.work / f"{i:02d}_{scene.stem}", args)
+        print(json.dumps(result, default=float))
+        sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
