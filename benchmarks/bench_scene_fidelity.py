@@ -28,8 +28,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -94,13 +96,12 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
         return None
     vp = record.viewpoints[0]
     width, height = args.width, args.width
-    params = {"res": str(width), "resx": str(width), "resy": str(height), "spp": str(args.xml_spp)}
+    wanted = {"res": str(width), "resx": str(width), "resy": str(height), "spp": str(args.xml_spp)}
+    declared = set(re.findall(r'<default\s+name="(\w+)"', scene.read_text(errors="replace")))
+    params = {k: v for k, v in wanted.items() if k in declared}  # else the file's own film size
 
     def reference(seed: int) -> np.ndarray:
-        try:
-            s = mi.load_file(str(scene), optimize=False, **params)
-        except Exception:  # a file without these $defaults: its own film size
-            s = mi.load_file(str(scene), optimize=False)
+        s = mi.load_file(str(scene), optimize=False, **params)
         return np.asarray(mi.render(s, spp=args.xml_spp, seed=seed), np.float64)[..., :3]
 
     ref_a, ref_b = reference(1), reference(2)
@@ -242,11 +243,12 @@ def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]
         result["images"] = len(images)
     cams = rows(root, "cameras")
     result["cameras"] = {"n": len(cams), **placement(scene_mi, record, np.array([c["origin"] for c in cams]))}
-    probes = [r for r in rows(root, "probe_sampling") if r.get("status") == "ok"]
+    samples = [r for r in rows(root, "probe_sampling", ok_only=False) if r.get("probe_id")]
+    probes = [r for r in samples if r.get("status") == "ok"]
     result["kept_probes"] = {"n": len(probes),
                              **placement(scene_mi, record, np.array([p["position"] for p in probes]))}
-    rejected = [r for r in rows(root, "probe_sampling") if r.get("status") != "ok"]
-    result["rejected_probes"] = len(rejected)
+    reasons = Counter(re.sub(r"[\d.]+", "#", str(r.get("reason"))) for r in samples if r.get("status") != "ok")
+    result["rejected_probes"] = dict(reasons)
     return result
 
 

@@ -133,6 +133,7 @@ def test_folder_per_scene_layouts_get_folder_ids_and_sidecar_meshes_are_not_list
     for folder in ("kitchen", "bedroom"):
         write_obj_room(tmp_path / folder, name="model")  # <dir>/model.obj, no sidecar
     write_obj_room(tmp_path, name="loft")  # a bare OBJ at the top level
+    (tmp_path / "loft.svlight.toml").write_text("unit = 1.0\n")  # an XML override file: not a sidecar
     write_mesh_house(generate_house("attic_house", 3, ProceduralParams(n_rooms=1)), str(tmp_path / "attic" / "a.glb"))
     refs = list_houses(_cfg(source="mesh", paths=[str(tmp_path)]))
     assert sorted((r.house_id, Path(r.location).name) for r in refs) == [

@@ -163,6 +163,8 @@ _WHAT = {"mesh": "sidecars (*.toml) or mesh files (" + ", ".join(READ_FORMATS) +
 
 def _is_scene_file(p: Path, source: str) -> bool:
     suffix = p.suffix.lower()
+    if source == "mesh" and p.name.lower().endswith(".svlight.toml"):
+        return False  # a Mitsuba XML scene's override file, not a mesh sidecar
     return suffix == _SUFFIX[source] or (source == "mesh" and suffix in READ_FORMATS)
 
 
