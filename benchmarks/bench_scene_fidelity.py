@@ -17,8 +17,8 @@ for every light, small images) in ``--work``, then measured:
 - emitters: how many emit into open space (a ray from the emitting side travels >= 5 cm; for
   one-sided emitters the back is not counted);
 - luminance: median over the pipeline's camera images of their median luminance, over 0.18;
-- placement: cameras and kept probes below the floor (a ray straight down meets no
-  upward-facing surface) or outside (fewer than 70 % of 64 rays in all directions hit
+- placement: cameras and kept probes below the floor (a ray straight down, passing through
+  the slanted or vertical surfaces it grazes, meets no upward-facing surface) or outside (fewer than 70 % of 64 rays in all directions hit
   geometry), and kept probes within 5 cm of an emitter — ray casts made here, independent of
   the stages' own rules.
 """
@@ -49,7 +49,7 @@ def scene_config(scene: Path, args: argparse.Namespace) -> str:
     return "\n".join([
         "[scenes]", f'source = "{source}"', f"paths = [{json.dumps(str(scene))}]",
         "[panoramas]", "count = 2", "height = 32", "width = 64",
-        "[lights]", "scale_range = [300.0, 300.0]", f"pilot_spp = {args.spp}",
+        "[lights]", "scale_range = [300.0, 300.0]", f"pilot_spp = {args.spp}", f'source_sky = "{args.source_sky}"',
         "[cameras]", f"per_room = {args.per_room}", f"min_headroom_m = {args.min_headroom}",
         f"min_room_area_m2 = {args.min_room_area}",
         "[camera_render]", f"width = {args.width}", f"height = {args.width * 3 // 4}", f"spp = {args.spp}",
@@ -197,14 +197,27 @@ def placement(scene_mi, record, points: np.ndarray) -> dict[str, int]:
     below = outside = on_emitter = 0
     emitters = {i for i, s in enumerate(record.shapes) if s.is_emitter}
     for p in points:
-        down = cast_rays(scene_mi, p[None], np.array([[0.0, -1.0, 0.0]]))
-        up_facing = bool(down.hit[0]) and down.normal[0][1] > 0.5  # shading normal faces the ray origin
-        below += int(not up_facing)
+        below += int(not _floor_below(scene_mi, p))
         hits = cast_rays(scene_mi, np.repeat(p[None], len(dirs), 0), dirs)
         outside += int(hits.hit.mean() < INSIDE_MIN)
         near = hits.hit & (hits.t < ON_EMITTER_M) & np.isin(hits.shape_index, list(emitters))
         on_emitter += int(near.any())
     return {"below_floor": below, "outside": outside, "on_emitter": on_emitter}
+
+
+def _floor_below(scene_mi, point: np.ndarray, max_crossings: int = 8) -> bool:
+    """Whether a ray straight down meets an upward-facing surface (through walls it grazes)."""
+    from svlight.render.raycast import cast_rays
+
+    o = np.asarray(point, np.float64).copy()
+    for _ in range(max_crossings):
+        hit = cast_rays(scene_mi, o[None], np.array([[0.0, -1.0, 0.0]]))
+        if not hit.hit[0]:
+            return False
+        if hit.normal[0][1] > 0.5:  # the shading normal is flipped to face the ray: the top of a surface
+            return True
+        o = hit.position[0] - np.array([0.0, 1e-4, 0.0])
+    return False
 
 
 def _sphere(count: int) -> np.ndarray:
@@ -260,6 +273,8 @@ def main() -> None:
     parser.add_argument("--spp", type=int, default=64)
     parser.add_argument("--xml-spp", type=int, default=256, help="spp of the XML-camera comparison renders")
     parser.add_argument("--per-room", type=int, default=2)
+    parser.add_argument("--source-sky", choices=("replace", "keep"), default="replace",
+                        help="lights.source_sky: keep = no pool panorama through openings of a sky-less scene")
     parser.add_argument("--min-headroom", type=float, default=2.0,
                         help="cameras.min_headroom_m (a Cornell box is 1.99 m high: give 1.5)")
     parser.add_argument("--min-room-area", type=float, default=1.0,
