@@ -195,14 +195,16 @@ def placement(scene_mi, record, points: np.ndarray) -> dict[str, int]:
         return {"below_floor": 0, "outside": 0, "on_emitter": 0}
     dirs = _sphere(64)
     below = outside = on_emitter = 0
+    least_inside = 1.0
     emitters = {i for i, s in enumerate(record.shapes) if s.is_emitter}
     for p in points:
         below += int(not _floor_below(scene_mi, p))
         hits = cast_rays(scene_mi, np.repeat(p[None], len(dirs), 0), dirs)
         outside += int(hits.hit.mean() < INSIDE_MIN)
+        least_inside = min(least_inside, float(hits.hit.mean()))
         near = hits.hit & (hits.t < ON_EMITTER_M) & np.isin(hits.shape_index, list(emitters))
         on_emitter += int(near.any())
-    return {"below_floor": below, "outside": outside, "on_emitter": on_emitter}
+    return {"below_floor": below, "outside": outside, "on_emitter": on_emitter, "least_inside": least_inside}
 
 
 def _floor_below(scene_mi, point: np.ndarray, max_crossings: int = 8) -> bool:
@@ -255,7 +257,12 @@ def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]
         result["median_luminance_over_target"] = float(np.median(medians) / MIDDLE_GREY)
         result["images"] = len(images)
     cams = rows(root, "cameras")
-    result["cameras"] = {"n": len(cams), **placement(scene_mi, record, np.array([c["origin"] for c in cams]))}
+    sampled = [c for c in cams if not c.get("supplied")]
+    supplied = [c for c in cams if c.get("supplied")]
+    result["cameras"] = {"n": len(sampled), **placement(scene_mi, record, np.array([c["origin"] for c in sampled]))}
+    if supplied:
+        result["source_cameras"] = {"n": len(supplied),
+                                    **placement(scene_mi, record, np.array([c["origin"] for c in supplied]))}
     samples = [r for r in rows(root, "probe_sampling", ok_only=False) if r.get("probe_id")]
     probes = [r for r in samples if r.get("status") == "ok"]
     result["kept_probes"] = {"n": len(probes),
@@ -274,7 +281,7 @@ def main() -> None:
     parser.add_argument("--xml-spp", type=int, default=256, help="spp of the XML-camera comparison renders")
     parser.add_argument("--per-room", type=int, default=2)
     parser.add_argument("--source-sky", choices=("replace", "keep"), default="replace",
-                        help="lights.source_sky: keep = no pool panorama through openings of a sky-less scene")
+                        help="lights.source_sky (a scene's own sky: replaced through openings, or kept)")
     parser.add_argument("--min-headroom", type=float, default=2.0,
                         help="cameras.min_headroom_m (a Cornell box is 1.99 m high: give 1.5)")
     parser.add_argument("--min-room-area", type=float, default=1.0,
