@@ -40,9 +40,11 @@ from svlight.scenes.mitsuba_xml.tree import AUTO_ID_PREFIX, SceneTree, read_tree
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
 from svlight.scenes.validate import scene_error
 
-__all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT"]
+__all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT", "LOADER_VERSION"]
 
 LOAD_VARIANT = "scalar_rgb"
+# Part of every XML house's content digest: bump it when the same file ingests to a different record.
+LOADER_VERSION = 2
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
     "EnvironmentMapEmitter": "envmap",
@@ -263,11 +265,8 @@ def _emitter_radiance(mi, emitter) -> tuple[float, float, float]:
             v = np.asarray(params[key], np.float64).reshape(-1)
             return tuple(float(c) for c in (np.repeat(v, 3) if v.size == 1 else v[:3]))
     for key in keys:
-        if key.endswith("radiance.data"):  # a textured emitter: its mean radiance
-            data = np.asarray(params[key])
-            data = data.astype(np.float64) / 255.0 if data.dtype == np.uint8 else data.astype(np.float64)
-            m = data.reshape(-1, data.shape[-1]).mean(axis=0)
-            return tuple(float(c) for c in (np.repeat(m, 3) if m.size == 1 else m[:3]))
+        if key.endswith("radiance.data"):  # a textured emitter: its mean radiance (8-bit data is sRGB)
+            return Texture.from_pixels(np.asarray(params[key])).linear_mean()
     return (0.0, 0.0, 0.0)
 
 

@@ -73,7 +73,7 @@ def referenced_paths(path: Path) -> list[Path]:
     """Every existing file the scene names (includes, meshes, textures), for content digests."""
     try:
         return [f for f in read_tree(path, allow_outside=True).files if f.is_file()]
-    except Exception:  # an unreadable scene still gets a digest; its load reports the cause
+    except (ValueError, OSError):  # an unreadable scene still gets a digest; its load reports the cause
         return []
 
 
