@@ -67,7 +67,8 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
               up="0, 1, 0"/>
     </transform>
     <sampler type="{sampler}"><integer name="sample_count" value="$spp"/></sampler>
-    <film type="hdrfilm"><integer name="width" value="$res_x"/><integer name="height" value="{HEIGHT}"/>{film_extra}</film>
+    <film type="hdrfilm"><integer name="width" value="$res_x"/><integer name="height" value="{HEIGHT}"/>
+      {film_extra}</film>
   </sensor>
   <bsdf type="diffuse" id="wall_paint"><rgb name="reflectance" value="$wall"/></bsdf>
   <bsdf type="twosided" id="oak">
@@ -108,7 +109,8 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
   </shape>
   <shape type="obj">
     <string name="filename" value="cabinet.obj"/>
-    <transform name="to_world"><scale x="-1"/><rotate y="1" angle="180"/><translate x="-1.98" y="0.9" z="-0.6"/></transform>
+    <transform name="to_world"><scale x="-1"/><rotate y="1" angle="180"/>
+      <translate x="-1.98" y="0.9" z="-0.6"/></transform>
     <bsdf type="diffuse"><ref name="reflectance" id="door_tex"/></bsdf>
   </shape>
   <shape type="sphere" id="ball">

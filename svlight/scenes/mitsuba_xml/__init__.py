@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -246,14 +247,10 @@ def _record_uvs(uvs: np.ndarray | None, info: MaterialInfo) -> np.ndarray | None
 
 
 def _with_texture(material: Material, key: str) -> Material:
-    from dataclasses import replace
-
     return replace(material, base_color_texture=key)
 
 
 def _untextured(info: MaterialInfo) -> Material:
-    from dataclasses import replace
-
     return replace(info.material, base_color=info.reflectance)
 
 
