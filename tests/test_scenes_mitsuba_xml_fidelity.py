@@ -68,6 +68,12 @@ def test_ingest_ignores_render_settings_and_keeps_what_the_file_says(room) -> No
     np.testing.assert_allclose(floor.reflectance, Texture.from_pixels(texture_pixels()).linear_mean(), atol=1e-6)
     assert s["ball"].material.kind == "plastic" and s["ball"].material.distribution == "ggx"
     assert s["metal_block"].material.kind == "conductor" and s["metal_block"].material.conductor == "Cu"
+    table = s["side_table"].material
+    assert table.kind == "principled" and table.metallic == pytest.approx(0.3) and table.roughness == pytest.approx(0.4)
+    assert table.specular == pytest.approx(((1.4 - 1) / (1.4 + 1)) ** 2 / 0.08, rel=1e-5)  # Mitsuba's eta <-> specular
+    glass = s["glass_ball"].material
+    assert glass.kind == "dielectric" and glass.ior == pytest.approx(1.5046 / 1.000277, rel=1e-4)  # bk7 in air
+    assert glass.base_color == (1.0, 1.0, 1.0) and s["glass_pane"].material.kind == "thin_dielectric"
 
 
 def test_every_emitter_faces_where_mitsuba_emits_into_the_room(room) -> None:

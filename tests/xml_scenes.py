@@ -122,6 +122,19 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
     <transform name="to_world"><scale x="0.3" y="0.25" z="0.3"/><translate x="-0.8" y="0.25" z="-1.0"/></transform>
     <bsdf type="roughconductor"><string name="material" value="Cu"/><float name="alpha" value="0.2"/></bsdf>
   </shape>
+  <shape type="cube" id="side_table">
+    <transform name="to_world"><scale x="0.35" y="0.2" z="0.25"/><translate x="1.3" y="0.2" z="0.6"/></transform>
+    <bsdf type="principled"><rgb name="base_color" value="0.7, 0.5, 0.3"/><float name="roughness" value="0.4"/>
+      <float name="metallic" value="0.3"/><float name="eta" value="1.4"/></bsdf>
+  </shape>
+  <shape type="sphere" id="glass_ball">
+    <point name="center" x="-0.2" y="0.25" z="0.3"/><float name="radius" value="0.25"/>
+    <bsdf type="dielectric"><string name="int_ior" value="bk7"/></bsdf>
+  </shape>
+  <shape type="rectangle" id="glass_pane">
+    <transform name="to_world"><scale x="0.4" y="0.3"/><translate x="0.9" y="0.9" z="-1.2"/></transform>
+    <bsdf type="thindielectric"><float name="int_ior" value="1.52"/></bsdf>
+  </shape>
   <shape type="rectangle" id="lamp_mirrored">
     <transform name="to_world"><rotate x="1" angle="90"/><scale x="-0.35" y="0.35" z="0.35"/>
       <translate x="-0.5" y="{h - 0.01}" z="0.2"/></transform>
