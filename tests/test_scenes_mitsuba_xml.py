@@ -189,3 +189,48 @@ def test_unsupported_content_raises_scene_error_naming_file(tmp_path: Path, extr
 def test_missing_xml(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="absent.xml: file not found"):
         load_xml_house(str(tmp_path / "absent.xml"))
+
+
+def test_unusual_bsdfs_map_to_the_nearest_material_with_a_note(tmp_path: Path) -> None:
+    if mi.variant() is None:  # mi.Bitmap needs one
+        mi.set_variant("scalar_rgb")
+    mi.Bitmap(np.full((4, 4, 3), 200, np.uint8)).write(str(tmp_path / "tile.png"))
+    extra = """
+  <shape type="cube" id="bumpy"><bsdf type="bumpmap"><texture type="checkerboard"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf></bsdf></shape>
+  <shape type="cube" id="blend"><bsdf type="blendbsdf"><float name="weight" value="0.8"/>
+    <bsdf type="diffuse"/><bsdf type="roughconductor"><string name="material" value="Au"/></bsdf></bsdf></shape>
+  <shape type="cube" id="numeric_metal"><bsdf type="conductor">
+    <rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3.9, 2.4, 2.2"/></bsdf></shape>
+  <shape type="cube" id="checker"><bsdf type="diffuse"><texture type="checkerboard" name="reflectance">
+    <rgb name="color0" value="0.1"/><rgb name="color1" value="0.5"/></texture></bsdf></shape>
+  <shape type="cube" id="ghost"><bsdf type="null"/></shape>
+  <shape type="cube" id="raw_tile"><bsdf type="diffuse"><texture type="bitmap" name="reflectance">
+    <string name="filename" value="tile.png"/><boolean name="raw" value="true"/></texture></bsdf></shape>
+  <shape type="sphere" id="textured_ball"><float name="radius" value="0.1"/>
+    <bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="tile.png"/>
+    </texture></bsdf></shape>
+  <shape type="cube" id="curtain"><bsdf type="mask"><float name="opacity" value="0.25"/>
+    <bsdf type="roughdielectric"><float name="alpha" value="0.09"/></bsdf></bsdf></shape>
+"""
+    rec = load_xml_house(str(_write(tmp_path, extra, name="odd.xml")))
+    s = {x.name: x for x in rec.shapes}
+    m = {n: s[n].material for n in s}
+    assert m["bumpy"].kind == "diffuse" and m["bumpy"].base_color == pytest.approx((0.2, 0.4, 0.6))
+    assert m["blend"].kind == "conductor" and m["blend"].conductor == "Au"
+    assert m["numeric_metal"].kind == "conductor" and m["numeric_metal"].conductor == "none"
+    n, k = np.array([0.2, 0.9, 1.1]), np.array([3.9, 2.4, 2.2])
+    np.testing.assert_allclose(m["numeric_metal"].base_color, ((n - 1) ** 2 + k**2) / ((n + 1) ** 2 + k**2), rtol=1e-5)
+    assert m["checker"].base_color == pytest.approx((0.3, 0.3, 0.3))
+    assert m["ghost"].opacity == 0.0
+    raw = rec.textures[m["raw_tile"].base_color_texture]
+    assert not raw.srgb and s["raw_tile"].reflectance == pytest.approx((200 / 255,) * 3, rel=1e-6)
+    assert m["textured_ball"].base_color_texture is None  # no UVs on a tessellated sphere: the mean colour
+    assert s["textured_ball"].reflectance == pytest.approx((0.57758,) * 3, abs=1e-4)  # sRGB 200 decoded
+    assert m["curtain"].opacity == pytest.approx(0.25) and m["curtain"].kind == "dielectric"
+    assert m["curtain"].roughness == pytest.approx(0.3) and m["curtain"].distribution == "beckmann"
+    noted = {(a["shape"], a["note"].split(":")[0].split(" (")[0]) for a in rec.meta["approximated"]}
+    assert noted >= {("bumpy", "bumpmap dropped"), ("blend", "blendbsdf"),
+                     ("numeric_metal", "conductor with numeric eta/k"),
+                     ("checker", "procedural texture 'reflectance' replaced by its mean colour"),
+                     ("textured_ball", "textured shape without UVs")}
