@@ -108,18 +108,32 @@ class Texture:
         """Linear float32 [H, W, C] values (sRGB decoded for sRGB uint8 data; alpha kept linear)."""
         if self.pixels.dtype != np.uint8:
             return self.pixels.astype(np.float32)
-        x = self.pixels.astype(np.float64) / 255.0
-        if self.srgb:
-            n = 3 if x.shape[2] >= 3 else 1
-            x[:, :, :n] = srgb_to_linear(x[:, :, :n])
-        return x.astype(np.float32)
+        n = (3 if self.pixels.shape[2] >= 3 else 1) if self.srgb else 0
+        out = np.empty(self.pixels.shape, np.float32)
+        out[:, :, :n] = _SRGB_LUT[self.pixels[:, :, :n]]
+        out[:, :, n:] = _RAW_LUT[self.pixels[:, :, n:]]
+        return out
 
     def linear_mean(self) -> tuple[float, float, float]:
         """Mean linear RGB over the image (a grey texture repeats its one channel)."""
-        lin = self.linear()
-        rgb = lin[:, :, :3] if lin.shape[2] >= 3 else np.repeat(lin[:, :, :1], 3, axis=2)
-        m = rgb.reshape(-1, 3).mean(axis=0, dtype=np.float64)
-        return tuple(float(v) for v in m)
+        c = 3 if self.pixels.shape[2] >= 3 else 1
+        if self.pixels.dtype == np.uint8:  # per-channel histograms: no float copy of a large image
+            lut = _SRGB_LUT if self.srgb else _RAW_LUT
+            m = [float(np.bincount(self.pixels[:, :, k].ravel(), minlength=256) @ lut.astype(np.float64))
+                 / self.pixels[:, :, k].size for k in range(c)]
+        else:
+            m = [float(self.pixels[:, :, k].mean(dtype=np.float64)) for k in range(c)]
+        return (m[0], m[0], m[0]) if c == 1 else (m[0], m[1], m[2])
+
+
+def _lut(values: np.ndarray) -> np.ndarray:
+    values = values.astype(np.float32)
+    values.setflags(write=False)  # shared constants
+    return values
+
+
+_SRGB_LUT = _lut(srgb_to_linear(np.arange(256) / 255.0))
+_RAW_LUT = _lut(np.arange(256) / 255.0)
 
 
 @dataclass

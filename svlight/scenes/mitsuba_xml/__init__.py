@@ -148,6 +148,7 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
     textures: list[Texture] = []
     notes: list[dict[str, str]] = []
     used: set[str] = set()
+    materials: dict[int, MaterialInfo] = {}
     for i, s in enumerate(scene.shapes()):
         kind = s.class_name()
         element = tree.shapes.get(s.id())
@@ -156,15 +157,21 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
         if mesh is None:
             raise scene_error(where, f"shape '{name}' ({kind}) is not a mesh and cannot be tessellated")
         bsdf_el = _bsdf_element(element, tree)
-        info = material_of(mi, s.bsdf(), bsdf_el, tree)
+        shared = id(bsdf_el) if bsdf_el is not None else None  # shapes sharing a BSDF element share its reading
+        info = materials.get(shared) if shared is not None else None
+        if info is None:
+            info = material_of(mi, s.bsdf(), bsdf_el, tree)
+            if shared is not None:
+                materials[shared] = info
         uvs = _record_uvs(mesh.uvs, info)
         if info.texture is not None and uvs is None:
-            info.notes.append("textured shape without UVs: its texture's mean colour is used")
-            info = MaterialInfo(_untextured(info), None, None, info.notes)
+            info = MaterialInfo(_untextured(info), None, None,
+                                [*info.notes, "textured shape without UVs: its texture's mean colour is used"])
         notes += [{"shape": name, "note": n} for n in info.notes]
         material = info.material
         if info.texture is not None:
-            textures.append(info.texture)
+            if all(t.key != info.texture.key for t in textures):
+                textures.append(info.texture)
             material = _with_texture(material, info.texture.key)
         emission = _emitter_radiance(mi, s.emitter()) if s.emitter() is not None else (0.0, 0.0, 0.0)
         emission = over.emission_of(name, emission)

@@ -16,6 +16,7 @@ sRGB-decoded unless ``raw``); other textures (checkerboard...) become their mean
 
 from __future__ import annotations
 
+import functools
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ class MaterialInfo:
     to_uv: np.ndarray | None = None  # 3x3 affine transform Mitsuba applies to UVs before the lookup
     notes: list[str] = field(default_factory=list)
 
-    @property
+    @functools.cached_property
     def reflectance(self) -> tuple[float, float, float]:
         """Mean linear albedo for summaries: base colour times the texture's mean, in [0, 1]."""
         mean = np.asarray(self.texture.linear_mean() if self.texture is not None else (1.0, 1.0, 1.0))
