@@ -87,6 +87,13 @@ def test_includes_inside_are_spliced_and_files_outside_refused(tmp_path: Path) -
     mesh_out = _write(tmp_path / "third", f'<shape type="obj"><string name="filename" value="{tmp_path}/x.obj"/>'
                                           '</shape>')
     assert "is outside the scene's folder" in _error(mesh_out)
+    # <path> folders are searched first, as Mitsuba's file resolver does; one outside is refused too.
+    (scene_dir / "assets").mkdir()
+    (scene_dir / "assets" / "shelf.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n")
+    searched = _write(scene_dir, '<path value="assets"/><shape type="obj"><string name="filename" value="shelf.obj"/>'
+                                 '</shape>', name="searched.xml")
+    assert "shelf" in [s.name for s in load_xml_house(str(searched)).shapes]
+    assert "search path '../..' is outside" in _error(_write(tmp_path / "p", '<path value="../.."/>'))
     # The digest covers included files.
     assert scene_dir.joinpath("parts", "table.xml").resolve() in referenced_files(scene_dir / "scene.xml")
 

@@ -3,8 +3,9 @@
 - ``<default name=.. value=..>`` parameters are substituted (``$name`` in any attribute);
   a ``$name`` without a default is an error naming it.
 - ``<include filename=..>`` is spliced in place (recursively).
-- Every ``filename`` (includes, meshes, textures, envmaps) is resolved against the scene's
-  folder and made absolute; one that leaves the folder is refused unless allowed.
+- Every ``filename`` (includes, meshes, textures, envmaps) is resolved as Mitsuba does (the
+  ``<path value=..>`` folders, latest first, then the file's own folder) and made absolute;
+  one that leaves the scene's folder is refused unless allowed.
 - Render settings svlight never uses are dropped: ``<integrator>``, top-level ``<film>``,
   ``<sampler>``, ``<rfilter>``. A sensor keeps only its pose (``to_world``), field of view
   (``fov``, ``fov_axis``, ``focal_length``) and its film's width and height (``fov_axis``
@@ -105,8 +106,11 @@ def _inside(p: Path, folder: Path) -> bool:
         return False
 
 
-def _file(value: str, base: Path, folder: Path, allow_outside: bool, where: Path, files: list[Path]) -> Path:
-    p = Path(value) if Path(value).is_absolute() else base / value
+def _file(value: str, bases: list[Path], folder: Path, allow_outside: bool, where: Path, files: list[Path]) -> Path:
+    if Path(value).is_absolute():
+        p = Path(value)
+    else:  # the first search folder that has it, else the file's own folder (the error names that)
+        p = next((b / value for b in bases if (b / value).exists()), bases[-1] / value)
     if not allow_outside and not _inside(p, folder):
         raise scene_error(
             str(where), f"file '{value}' is outside the scene's folder {folder} "
@@ -119,9 +123,13 @@ def _file(value: str, base: Path, folder: Path, allow_outside: bool, where: Path
 
 
 def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, str], allow_outside: bool,
-            files: list[Path], depth: int) -> None:
-    """Substitute parameters, make filenames absolute and splice includes, below ``parent``."""
+            files: list[Path], depth: int, bases: list[Path] | None = None) -> None:
+    """Substitute parameters, make filenames absolute and splice includes, below ``parent``.
+
+    ``bases``: the search folders, first match wins (``<path>`` entries prepend, as in Mitsuba).
+    """
     base = where.resolve().parent
+    bases = bases if bases is not None else [base]
     _substitute(parent, defaults, where)
     i = 0
     while i < len(parent):
@@ -130,13 +138,14 @@ def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, s
         if el.tag == "include":
             if depth >= MAX_INCLUDE_DEPTH:
                 raise scene_error(str(where), f"includes nest deeper than {MAX_INCLUDE_DEPTH} (a cycle?)")
-            inc = _file(el.get("filename", ""), base, folder, allow_outside, where, files)
+            inc = _file(el.get("filename", ""), bases, folder, allow_outside, where, files)
             if not inc.is_file():
                 raise scene_error(str(where), f"included file '{el.get('filename')}' not found")
             inc_root = _parse(inc)
             for d in inc_root.iter("default"):
                 defaults.setdefault(d.get("name"), d.get("value", ""))
-            _expand(inc_root, inc, folder, defaults, allow_outside, files, depth + 1)
+            _expand(inc_root, inc, folder, defaults, allow_outside, files, depth + 1,
+                    [*bases[:-1], inc.parent, *bases[-1:]])
             parent.remove(el)
             for k, child in enumerate(list(inc_root)):
                 parent.insert(i + k, child)
@@ -145,9 +154,18 @@ def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, s
         if el.tag == "default":
             parent.remove(el)
             continue
+        if el.tag == "path":
+            extra = Path(el.get("value", ""))
+            extra = extra if extra.is_absolute() else base / extra
+            if not allow_outside and not _inside(extra, folder):
+                raise scene_error(str(where), f"search path '{el.get('value')}' is outside the scene's folder "
+                                  f"{folder} (set scenes.allow_outside_files = true to allow it)")
+            bases.insert(0, extra.resolve())
+            parent.remove(el)
+            continue
         if el.tag == "string" and el.get("name") == "filename" and el.get("value"):
-            el.set("value", str(_file(el.get("value"), base, folder, allow_outside, where, files)))
-        _expand(el, where, folder, defaults, allow_outside, files, depth)
+            el.set("value", str(_file(el.get("value"), bases, folder, allow_outside, where, files)))
+        _expand(el, where, folder, defaults, allow_outside, files, depth, bases)
         i += 1
 
 
