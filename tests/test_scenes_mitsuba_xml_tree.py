@@ -150,3 +150,26 @@ def test_scene_xml_folders_get_unique_ids_and_a_duplicate_fails_its_own_unit(tmp
     dup = next(u for u in units if u.unit_id == f"kitchen@{c}")
     with pytest.raises(SceneError, match="house id 'kitchen' is used by more than one source file"):
         ingest.run(SimpleNamespace(params=dup.params, config=SimpleNamespace(scenes=cfg)))
+
+
+def test_mitsuba_06_files_are_upgraded_as_mitsuba_3_reads_them(tmp_path: Path) -> None:
+    old = """<scene version="0.5.0">
+  <sensor type="perspective"><float name="fov" value="45"/><string name="fovAxis" value="x"/>
+    <transform name="toWorld"><lookat origin="0, 1, 3" target="0, 1, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><boolean name="highQualityEdges" value="true"/></film></sensor>
+  <shape type="cube" id="walls"><boolean name="flipNormals" value="true"/>
+    <transform name="toWorld"><scale value="2"/><translate y="2"/></transform>
+    <bsdf type="roughplastic"><spectrum name="diffuseReflectance" value="0.7"/>
+      <spectrum name="specularReflectance" value="0.2, 0.3, 0.4"/><string name="distribution" value="as"/></bsdf>
+  </shape>
+  <shape type="sphere" id="lamp"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.1"/>
+    <emitter type="area"><spectrum name="radiance" value="5"/></emitter></shape>
+</scene>"""
+    path = tmp_path / "old.xml"
+    path.write_text(old)
+    rec = load_xml_house(str(path))
+    np.testing.assert_allclose(rec.viewpoints[0].origin, [0, 1, 3], atol=1e-6)  # toWorld read as to_world
+    walls = rec.shapes[0]
+    assert walls.material.kind == "plastic" and walls.material.base_color == pytest.approx((0.7, 0.7, 0.7))
+    assert walls.material.distribution == "ggx" and rec.shapes[1].emission == pytest.approx((5.0, 5.0, 5.0))
+    assert "microfacet distribution 'as' replaced by ggx" in rec.meta["upgraded"]

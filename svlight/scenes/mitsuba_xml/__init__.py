@@ -111,6 +111,8 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
         meta["overrides"] = str(over.path)
     if tree.dropped:
         meta["ignored_settings"] = tree.dropped
+    if tree.upgraded:
+        meta["upgraded"] = tree.upgraded
     if notes:
         meta["approximated"] = notes
     record = SceneRecord(

@@ -11,6 +11,10 @@
   (``fov``, ``fov_axis``, ``focal_length``) and its film's width and height (``fov_axis``
   needs the aspect); perspective-like sensors (``thinlens``) become ``perspective``, others
   are dropped and listed.
+- Files written for Mitsuba 0.6 (``version`` < 2) get snake_case property names, as
+  Mitsuba 3 itself upgrades them, and a one-number ``<spectrum>`` (0.6's constant spectrum,
+  refused by Mitsuba 3) becomes a ``<float>``, a three-number one an ``<rgb>``; microfacet
+  distributions Mitsuba 3 lacks ("as", "phong") become "ggx". Each is listed.
 - Unnamed top-level shapes get ids ``AUTO_ID_PREFIX<n>`` so each loaded shape can be traced
   back to its element (its BSDF, its mesh file).
 """
@@ -30,6 +34,8 @@ _DROPPED = ("integrator", "film", "sampler", "rfilter")
 _PERSPECTIVE_SENSORS = ("perspective", "thinlens")
 _KEPT_SENSOR_PROPS = ("fov", "fov_axis", "focal_length")
 _PARAM = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
+_CAMEL = re.compile(r"([a-z0-9])([A-Z])")
+_DISTRIBUTIONS = ("beckmann", "ggx")
 
 
 @dataclass
@@ -42,6 +48,7 @@ class SceneTree:
     shapes: dict[str, ET.Element]  # every top-level shape element by its (possibly generated) id
     files: list[Path] = field(default_factory=list)  # every file the scene names, in order
     dropped: list[str] = field(default_factory=list)  # render settings left out, for the record's meta
+    upgraded: list[str] = field(default_factory=list)  # old-format values rewritten, for the record's meta
 
     def text(self) -> str:
         return ET.tostring(self.root, encoding="unicode")
@@ -65,6 +72,7 @@ def read_tree(path: Path, allow_outside: bool = False) -> SceneTree:
     files: list[Path] = []
     _expand(root, path, folder, defaults, allow_outside, files, depth=0)
     tree = SceneTree(path, root, {}, {}, files)
+    _upgrade(tree)
     _drop_render_settings(tree)
     _index(tree)
     return tree
@@ -167,6 +175,28 @@ def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, s
             el.set("value", str(_file(el.get("value"), bases, folder, allow_outside, where, files)))
         _expand(el, where, folder, defaults, allow_outside, files, depth, bases)
         i += 1
+
+
+def _upgrade(tree: SceneTree) -> None:
+    root = tree.root
+    try:
+        major = int(root.get("version", "3").split(".")[0])
+    except ValueError:
+        major = 3
+    for el in root.iter():
+        if major < 2 and el.get("name") and el.tag != "default":
+            el.set("name", _CAMEL.sub(r"\1_\2", el.get("name")).lower())
+        if el.tag == "spectrum" and el.get("value") and ":" not in el.get("value"):
+            try:
+                values = [float(v) for v in el.get("value").replace(",", " ").split()]
+            except ValueError:
+                continue
+            if len(values) in (1, 3):  # 0.6's constant or three-sample spectrum: a grey or an RGB value
+                el.tag = "float" if len(values) == 1 else "rgb"
+                tree.upgraded.append(f"spectrum '{el.get('name')}' {el.get('value')} read as {el.tag}")
+        if el.tag == "string" and el.get("name") == "distribution" and el.get("value") not in _DISTRIBUTIONS:
+            tree.upgraded.append(f"microfacet distribution '{el.get('value')}' replaced by ggx")
+            el.set("value", "ggx")  # 0.6's "as" / "phong" have no Mitsuba 3 plugin: the nearest one
 
 
 def _drop_render_settings(tree: SceneTree) -> None:
