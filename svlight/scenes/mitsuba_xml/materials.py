@@ -69,8 +69,8 @@ class _Reader:
 
 def material_of(mi, bsdf, element: ET.Element | None, tree: SceneTree, name: str = "") -> MaterialInfo:
     """The record material of a loaded BSDF and its XML element (None: Mitsuba's default diffuse)."""
-    if bsdf is None or element is None:
-        return MaterialInfo(Material("diffuse", name=name))
+    if bsdf is None or element is None:  # Mitsuba's default BSDF: a one-sided grey diffuse
+        return MaterialInfo(Material("diffuse", two_sided=False, name=name))
     info = MaterialInfo(Material())
     kw: dict[str, Any] = {"name": name or element.get("id", ""), "two_sided": False}
     _walk(_Reader(mi, bsdf, tree), tree.resolve(element), "", kw, info)
