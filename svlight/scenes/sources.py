@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from svlight.scenes.meshfile import load_mesh_house, mesh_files, read_sidecar
-from svlight.scenes.mitsuba_xml import LOADER_VERSION, load_xml_house, referenced_files, xml_house_id
+from svlight.scenes.mitsuba_xml import load_xml_house, referenced_files, xml_house_id
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
 from svlight.scenes.validate import scene_error, validate_record
@@ -146,12 +146,11 @@ def _file_ref(source: str, path: Path) -> HouseRef:
         if not sidecar.mesh.is_file():
             return HouseRef(sidecar.house_id, source, str(path), f"missing:{sidecar.mesh}")
         return HouseRef(sidecar.house_id, source, str(path), _sha256(files))
-    digest = _sha256([path, *referenced_files(path)], salt=f"mitsuba_xml loader {LOADER_VERSION}")
-    return HouseRef(xml_house_id(path), source, str(path), digest)
+    return HouseRef(xml_house_id(path), source, str(path), _sha256([path, *referenced_files(path)]))
 
 
-def _sha256(files: list[Path], salt: str = "") -> str:
-    h = hashlib.sha256(salt.encode())
+def _sha256(files: list[Path]) -> str:
+    h = hashlib.sha256()
     for f in files:
         data = f.read_bytes()
         # Length-prefixed so moving bytes between files changes the digest.
