@@ -44,7 +44,7 @@ from svlight.scenes.validate import scene_error
 __all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT", "LOADER_VERSION"]
 
 LOAD_VARIANT = "scalar_rgb"
-# Part of every XML house's content digest: bump it when the same file ingests to a different record.
+# The XML loader's version, for content digests of XML houses: bump it when one file ingests differently.
 LOADER_VERSION = 2
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
