@@ -173,3 +173,13 @@ def test_mitsuba_06_files_are_upgraded_as_mitsuba_3_reads_them(tmp_path: Path) -
     assert walls.material.kind == "plastic" and walls.material.base_color == pytest.approx((0.7, 0.7, 0.7))
     assert walls.material.distribution == "ggx" and rec.shapes[1].emission == pytest.approx((5.0, 5.0, 5.0))
     assert "microfacet distribution 'as' replaced by ggx" in rec.meta["upgraded"]
+
+
+def test_a_ref_to_a_nested_bsdf_finds_it(tmp_path: Path) -> None:
+    body = ('<bsdf type="twosided"><bsdf type="diffuse" id="white_paint">'
+            '<rgb name="reflectance" value="0.73, 0.71, 0.68"/></bsdf></bsdf>'
+            '<shape type="rectangle" id="panel"><ref id="white_paint"/></shape>')
+    rec = load_xml_house(str(_write(tmp_path, body)))
+    panel = next(s for s in rec.shapes if s.name == "panel")
+    assert panel.material.base_color == pytest.approx((0.73, 0.71, 0.68))
+    assert not panel.material.two_sided  # the ref names the inner, one-sided BSDF

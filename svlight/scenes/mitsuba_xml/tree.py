@@ -44,7 +44,7 @@ class SceneTree:
 
     path: Path
     root: ET.Element
-    ids: dict[str, ET.Element]  # top-level (and included) elements by id, for <ref>
+    ids: dict[str, ET.Element]  # every element with an id (nested ones too), for <ref>
     shapes: dict[str, ET.Element]  # every top-level shape element by its (possibly generated) id
     files: list[Path] = field(default_factory=list)  # every file the scene names, in order
     dropped: list[str] = field(default_factory=list)  # render settings left out, for the record's meta
@@ -230,8 +230,8 @@ def _reduce_sensor(el: ET.Element) -> None:
 
 def _index(tree: SceneTree) -> None:
     n = 0
-    for el in tree.root:
-        if el.get("id"):
+    for el in tree.root.iter():  # nested objects with ids can be referenced too
+        if el.get("id") and el.tag != "ref":
             tree.ids[el.get("id")] = el
     for el in tree.root:
         if el.tag != "shape":
