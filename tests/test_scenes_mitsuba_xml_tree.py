@@ -87,6 +87,13 @@ def test_includes_inside_are_spliced_and_files_outside_refused(tmp_path: Path) -
     mesh_out = _write(tmp_path / "third", f'<shape type="obj"><string name="filename" value="{tmp_path}/x.obj"/>'
                                           '</shape>')
     assert "is outside the scene's folder" in _error(mesh_out)
+    # <path> folders are searched first, as Mitsuba's file resolver does; one outside is refused too.
+    (scene_dir / "assets").mkdir()
+    (scene_dir / "assets" / "shelf.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n")
+    searched = _write(scene_dir, '<path value="assets"/><shape type="obj"><string name="filename" value="shelf.obj"/>'
+                                 '</shape>', name="searched.xml")
+    assert "shelf" in [s.name for s in load_xml_house(str(searched)).shapes]
+    assert "search path '../..' is outside" in _error(_write(tmp_path / "p", '<path value="../.."/>'))
     # The digest covers included files.
     assert scene_dir.joinpath("parts", "table.xml").resolve() in referenced_files(scene_dir / "scene.xml")
 
@@ -143,3 +150,36 @@ def test_scene_xml_folders_get_unique_ids_and_a_duplicate_fails_its_own_unit(tmp
     dup = next(u for u in units if u.unit_id == f"kitchen@{c}")
     with pytest.raises(SceneError, match="house id 'kitchen' is used by more than one source file"):
         ingest.run(SimpleNamespace(params=dup.params, config=SimpleNamespace(scenes=cfg)))
+
+
+def test_mitsuba_06_files_are_upgraded_as_mitsuba_3_reads_them(tmp_path: Path) -> None:
+    old = """<scene version="0.5.0">
+  <sensor type="perspective"><float name="fov" value="45"/><string name="fovAxis" value="x"/>
+    <transform name="toWorld"><lookat origin="0, 1, 3" target="0, 1, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><boolean name="highQualityEdges" value="true"/></film></sensor>
+  <shape type="cube" id="walls"><boolean name="flipNormals" value="true"/>
+    <transform name="toWorld"><scale value="2"/><translate y="2"/></transform>
+    <bsdf type="roughplastic"><spectrum name="diffuseReflectance" value="0.7"/>
+      <spectrum name="specularReflectance" value="0.2, 0.3, 0.4"/><string name="distribution" value="as"/></bsdf>
+  </shape>
+  <shape type="sphere" id="lamp"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.1"/>
+    <emitter type="area"><spectrum name="radiance" value="5"/></emitter></shape>
+</scene>"""
+    path = tmp_path / "old.xml"
+    path.write_text(old)
+    rec = load_xml_house(str(path))
+    np.testing.assert_allclose(rec.viewpoints[0].origin, [0, 1, 3], atol=1e-6)  # toWorld read as to_world
+    walls = rec.shapes[0]
+    assert walls.material.kind == "plastic" and walls.material.base_color == pytest.approx((0.7, 0.7, 0.7))
+    assert walls.material.distribution == "ggx" and rec.shapes[1].emission == pytest.approx((5.0, 5.0, 5.0))
+    assert "microfacet distribution 'as' replaced by ggx" in rec.meta["upgraded"]
+
+
+def test_a_ref_to_a_nested_bsdf_finds_it(tmp_path: Path) -> None:
+    body = ('<bsdf type="twosided"><bsdf type="diffuse" id="white_paint">'
+            '<rgb name="reflectance" value="0.73, 0.71, 0.68"/></bsdf></bsdf>'
+            '<shape type="rectangle" id="panel"><ref id="white_paint"/></shape>')
+    rec = load_xml_house(str(_write(tmp_path, body)))
+    panel = next(s for s in rec.shapes if s.name == "panel")
+    assert panel.material.base_color == pytest.approx((0.73, 0.71, 0.68))
+    assert not panel.material.two_sided  # the ref names the inner, one-sided BSDF

@@ -67,7 +67,8 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
               up="0, 1, 0"/>
     </transform>
     <sampler type="{sampler}"><integer name="sample_count" value="$spp"/></sampler>
-    <film type="hdrfilm"><integer name="width" value="$res_x"/><integer name="height" value="{HEIGHT}"/>{film_extra}</film>
+    <film type="hdrfilm"><integer name="width" value="$res_x"/><integer name="height" value="{HEIGHT}"/>
+      {film_extra}</film>
   </sensor>
   <bsdf type="diffuse" id="wall_paint"><rgb name="reflectance" value="$wall"/></bsdf>
   <bsdf type="twosided" id="oak">
@@ -108,7 +109,8 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
   </shape>
   <shape type="obj">
     <string name="filename" value="cabinet.obj"/>
-    <transform name="to_world"><scale x="-1"/><rotate y="1" angle="180"/><translate x="-1.98" y="0.9" z="-0.6"/></transform>
+    <transform name="to_world"><scale x="-1"/><rotate y="1" angle="180"/>
+      <translate x="-1.98" y="0.9" z="-0.6"/></transform>
     <bsdf type="diffuse"><ref name="reflectance" id="door_tex"/></bsdf>
   </shape>
   <shape type="sphere" id="ball">
@@ -119,6 +121,19 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
   <shape type="cube" id="metal_block">
     <transform name="to_world"><scale x="0.3" y="0.25" z="0.3"/><translate x="-0.8" y="0.25" z="-1.0"/></transform>
     <bsdf type="roughconductor"><string name="material" value="Cu"/><float name="alpha" value="0.2"/></bsdf>
+  </shape>
+  <shape type="cube" id="side_table">
+    <transform name="to_world"><scale x="0.35" y="0.2" z="0.25"/><translate x="1.3" y="0.2" z="0.6"/></transform>
+    <bsdf type="principled"><rgb name="base_color" value="0.7, 0.5, 0.3"/><float name="roughness" value="0.4"/>
+      <float name="metallic" value="0.3"/><float name="eta" value="1.4"/></bsdf>
+  </shape>
+  <shape type="sphere" id="glass_ball">
+    <point name="center" x="-0.2" y="0.25" z="0.3"/><float name="radius" value="0.25"/>
+    <bsdf type="dielectric"><string name="int_ior" value="bk7"/></bsdf>
+  </shape>
+  <shape type="rectangle" id="glass_pane">
+    <transform name="to_world"><scale x="0.4" y="0.3"/><translate x="0.9" y="0.9" z="-1.2"/></transform>
+    <bsdf type="thindielectric"><float name="int_ior" value="1.52"/></bsdf>
   </shape>
   <shape type="rectangle" id="lamp_mirrored">
     <transform name="to_world"><rotate x="1" angle="90"/><scale x="-0.35" y="0.35" z="0.35"/>

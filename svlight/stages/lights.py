@@ -44,11 +44,11 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         pano_id, pano_key = pool[int(ctx.rng.integers(len(pool)))]
         rotation = float(ctx.rng.uniform(0.0, 360.0))
     factor = calibration["factor"]
-    scale *= factor
+    scale[[i for i, s in enumerate(record.shapes) if s.is_emitter]] *= factor
     env_scale = 0.0
     if calibration["sky"] == "own":  # the sky is one more light: f times its own e
         env_scale = factor * float(ctx.rng.uniform(*cfg.scale_range))
-    calibration["environment_scale"] = env_scale
+    calibration.update(environment_scale=env_scale, windows=n_windows, pool=len(pool))
     emitters = [i for i, s in enumerate(record.shapes) if s.is_emitter and i not in set(removed_idx)]
     if not emitters and calibration["sky"] == "none":
         raise Rejected(f"no light left: {len(removed_idx)} erroneous emitter(s) removed, "

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,9 +41,11 @@ from svlight.scenes.mitsuba_xml.tree import AUTO_ID_PREFIX, SceneTree, read_tree
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
 from svlight.scenes.validate import scene_error
 
-__all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT"]
+__all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT", "LOADER_VERSION"]
 
 LOAD_VARIANT = "scalar_rgb"
+# The XML loader's version, for content digests of XML houses: bump it when one file ingests differently.
+LOADER_VERSION = 2
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
     "EnvironmentMapEmitter": "envmap",
@@ -108,6 +111,8 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
         meta["overrides"] = str(over.path)
     if tree.dropped:
         meta["ignored_settings"] = tree.dropped
+    if tree.upgraded:
+        meta["upgraded"] = tree.upgraded
     if notes:
         meta["approximated"] = notes
     record = SceneRecord(
@@ -145,6 +150,7 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
     textures: list[Texture] = []
     notes: list[dict[str, str]] = []
     used: set[str] = set()
+    materials: dict[int, MaterialInfo] = {}
     for i, s in enumerate(scene.shapes()):
         kind = s.class_name()
         element = tree.shapes.get(s.id())
@@ -153,15 +159,21 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
         if mesh is None:
             raise scene_error(where, f"shape '{name}' ({kind}) is not a mesh and cannot be tessellated")
         bsdf_el = _bsdf_element(element, tree)
-        info = material_of(mi, s.bsdf(), bsdf_el, tree)
+        shared = id(bsdf_el) if bsdf_el is not None else None  # shapes sharing a BSDF element share its reading
+        info = materials.get(shared) if shared is not None else None
+        if info is None:
+            info = material_of(mi, s.bsdf(), bsdf_el, tree)
+            if shared is not None:
+                materials[shared] = info
         uvs = _record_uvs(mesh.uvs, info)
         if info.texture is not None and uvs is None:
-            info.notes.append("textured shape without UVs: its texture's mean colour is used")
-            info = MaterialInfo(_untextured(info), None, None, info.notes)
+            info = MaterialInfo(_untextured(info), None, None,
+                                [*info.notes, "textured shape without UVs: its texture's mean colour is used"])
         notes += [{"shape": name, "note": n} for n in info.notes]
         material = info.material
         if info.texture is not None:
-            textures.append(info.texture)
+            if all(t.key != info.texture.key for t in textures):
+                textures.append(info.texture)
             material = _with_texture(material, info.texture.key)
         emission = _emitter_radiance(mi, s.emitter()) if s.emitter() is not None else (0.0, 0.0, 0.0)
         emission = over.emission_of(name, emission)
@@ -244,14 +256,10 @@ def _record_uvs(uvs: np.ndarray | None, info: MaterialInfo) -> np.ndarray | None
 
 
 def _with_texture(material: Material, key: str) -> Material:
-    from dataclasses import replace
-
     return replace(material, base_color_texture=key)
 
 
 def _untextured(info: MaterialInfo) -> Material:
-    from dataclasses import replace
-
     return replace(info.material, base_color=info.reflectance)
 
 
@@ -263,11 +271,8 @@ def _emitter_radiance(mi, emitter) -> tuple[float, float, float]:
             v = np.asarray(params[key], np.float64).reshape(-1)
             return tuple(float(c) for c in (np.repeat(v, 3) if v.size == 1 else v[:3]))
     for key in keys:
-        if key.endswith("radiance.data"):  # a textured emitter: its mean radiance
-            data = np.asarray(params[key])
-            data = data.astype(np.float64) / 255.0 if data.dtype == np.uint8 else data.astype(np.float64)
-            m = data.reshape(-1, data.shape[-1]).mean(axis=0)
-            return tuple(float(c) for c in (np.repeat(m, 3) if m.size == 1 else m[:3]))
+        if key.endswith("radiance.data"):  # a textured emitter: its mean radiance (8-bit data is sRGB)
+            return Texture.from_pixels(np.asarray(params[key])).linear_mean()
     return (0.0, 0.0, 0.0)
 
 

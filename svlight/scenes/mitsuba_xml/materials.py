@@ -16,6 +16,7 @@ sRGB-decoded unless ``raw``); other textures (checkerboard...) become their mean
 
 from __future__ import annotations
 
+import functools
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ class MaterialInfo:
     to_uv: np.ndarray | None = None  # 3x3 affine transform Mitsuba applies to UVs before the lookup
     notes: list[str] = field(default_factory=list)
 
-    @property
+    @functools.cached_property
     def reflectance(self) -> tuple[float, float, float]:
         """Mean linear albedo for summaries: base colour times the texture's mean, in [0, 1]."""
         mean = np.asarray(self.texture.linear_mean() if self.texture is not None else (1.0, 1.0, 1.0))
@@ -68,8 +69,8 @@ class _Reader:
 
 def material_of(mi, bsdf, element: ET.Element | None, tree: SceneTree, name: str = "") -> MaterialInfo:
     """The record material of a loaded BSDF and its XML element (None: Mitsuba's default diffuse)."""
-    if bsdf is None or element is None:
-        return MaterialInfo(Material("diffuse", name=name))
+    if bsdf is None or element is None:  # Mitsuba's default BSDF: a one-sided grey diffuse
+        return MaterialInfo(Material("diffuse", two_sided=False, name=name))
     info = MaterialInfo(Material())
     kw: dict[str, Any] = {"name": name or element.get("id", ""), "two_sided": False}
     _walk(_Reader(mi, bsdf, tree), tree.resolve(element), "", kw, info)

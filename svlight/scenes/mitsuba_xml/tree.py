@@ -3,13 +3,18 @@
 - ``<default name=.. value=..>`` parameters are substituted (``$name`` in any attribute);
   a ``$name`` without a default is an error naming it.
 - ``<include filename=..>`` is spliced in place (recursively).
-- Every ``filename`` (includes, meshes, textures, envmaps) is resolved against the scene's
-  folder and made absolute; one that leaves the folder is refused unless allowed.
+- Every ``filename`` (includes, meshes, textures, envmaps) is resolved as Mitsuba does (the
+  ``<path value=..>`` folders, latest first, then the file's own folder) and made absolute;
+  one that leaves the scene's folder is refused unless allowed.
 - Render settings svlight never uses are dropped: ``<integrator>``, top-level ``<film>``,
   ``<sampler>``, ``<rfilter>``. A sensor keeps only its pose (``to_world``), field of view
   (``fov``, ``fov_axis``, ``focal_length``) and its film's width and height (``fov_axis``
   needs the aspect); perspective-like sensors (``thinlens``) become ``perspective``, others
   are dropped and listed.
+- Files written for Mitsuba 0.6 (``version`` < 2) get snake_case property names, as
+  Mitsuba 3 itself upgrades them, and a one-number ``<spectrum>`` (0.6's constant spectrum,
+  refused by Mitsuba 3) becomes a ``<float>``, a three-number one an ``<rgb>``; microfacet
+  distributions Mitsuba 3 lacks ("as", "phong") become "ggx". Each is listed.
 - Unnamed top-level shapes get ids ``AUTO_ID_PREFIX<n>`` so each loaded shape can be traced
   back to its element (its BSDF, its mesh file).
 """
@@ -29,6 +34,8 @@ _DROPPED = ("integrator", "film", "sampler", "rfilter")
 _PERSPECTIVE_SENSORS = ("perspective", "thinlens")
 _KEPT_SENSOR_PROPS = ("fov", "fov_axis", "focal_length")
 _PARAM = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
+_CAMEL = re.compile(r"([a-z0-9])([A-Z])")
+_DISTRIBUTIONS = ("beckmann", "ggx")
 
 
 @dataclass
@@ -37,10 +44,11 @@ class SceneTree:
 
     path: Path
     root: ET.Element
-    ids: dict[str, ET.Element]  # top-level (and included) elements by id, for <ref>
+    ids: dict[str, ET.Element]  # every element with an id (nested ones too), for <ref>
     shapes: dict[str, ET.Element]  # every top-level shape element by its (possibly generated) id
     files: list[Path] = field(default_factory=list)  # every file the scene names, in order
     dropped: list[str] = field(default_factory=list)  # render settings left out, for the record's meta
+    upgraded: list[str] = field(default_factory=list)  # old-format values rewritten, for the record's meta
 
     def text(self) -> str:
         return ET.tostring(self.root, encoding="unicode")
@@ -64,6 +72,7 @@ def read_tree(path: Path, allow_outside: bool = False) -> SceneTree:
     files: list[Path] = []
     _expand(root, path, folder, defaults, allow_outside, files, depth=0)
     tree = SceneTree(path, root, {}, {}, files)
+    _upgrade(tree)
     _drop_render_settings(tree)
     _index(tree)
     return tree
@@ -73,7 +82,7 @@ def referenced_paths(path: Path) -> list[Path]:
     """Every existing file the scene names (includes, meshes, textures), for content digests."""
     try:
         return [f for f in read_tree(path, allow_outside=True).files if f.is_file()]
-    except Exception:  # an unreadable scene still gets a digest; its load reports the cause
+    except (ValueError, OSError):  # an unreadable scene still gets a digest; its load reports the cause
         return []
 
 
@@ -105,8 +114,11 @@ def _inside(p: Path, folder: Path) -> bool:
         return False
 
 
-def _file(value: str, base: Path, folder: Path, allow_outside: bool, where: Path, files: list[Path]) -> Path:
-    p = Path(value) if Path(value).is_absolute() else base / value
+def _file(value: str, bases: list[Path], folder: Path, allow_outside: bool, where: Path, files: list[Path]) -> Path:
+    if Path(value).is_absolute():
+        p = Path(value)
+    else:  # the first search folder that has it, else the file's own folder (the error names that)
+        p = next((b / value for b in bases if (b / value).exists()), bases[-1] / value)
     if not allow_outside and not _inside(p, folder):
         raise scene_error(
             str(where), f"file '{value}' is outside the scene's folder {folder} "
@@ -119,9 +131,13 @@ def _file(value: str, base: Path, folder: Path, allow_outside: bool, where: Path
 
 
 def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, str], allow_outside: bool,
-            files: list[Path], depth: int) -> None:
-    """Substitute parameters, make filenames absolute and splice includes, below ``parent``."""
+            files: list[Path], depth: int, bases: list[Path] | None = None) -> None:
+    """Substitute parameters, make filenames absolute and splice includes, below ``parent``.
+
+    ``bases``: the search folders, first match wins (``<path>`` entries prepend, as in Mitsuba).
+    """
     base = where.resolve().parent
+    bases = bases if bases is not None else [base]
     _substitute(parent, defaults, where)
     i = 0
     while i < len(parent):
@@ -130,13 +146,14 @@ def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, s
         if el.tag == "include":
             if depth >= MAX_INCLUDE_DEPTH:
                 raise scene_error(str(where), f"includes nest deeper than {MAX_INCLUDE_DEPTH} (a cycle?)")
-            inc = _file(el.get("filename", ""), base, folder, allow_outside, where, files)
+            inc = _file(el.get("filename", ""), bases, folder, allow_outside, where, files)
             if not inc.is_file():
                 raise scene_error(str(where), f"included file '{el.get('filename')}' not found")
             inc_root = _parse(inc)
             for d in inc_root.iter("default"):
                 defaults.setdefault(d.get("name"), d.get("value", ""))
-            _expand(inc_root, inc, folder, defaults, allow_outside, files, depth + 1)
+            _expand(inc_root, inc, folder, defaults, allow_outside, files, depth + 1,
+                    [*bases[:-1], inc.parent, *bases[-1:]])
             parent.remove(el)
             for k, child in enumerate(list(inc_root)):
                 parent.insert(i + k, child)
@@ -145,10 +162,41 @@ def _expand(parent: ET.Element, where: Path, folder: Path, defaults: dict[str, s
         if el.tag == "default":
             parent.remove(el)
             continue
+        if el.tag == "path":
+            extra = Path(el.get("value", ""))
+            extra = extra if extra.is_absolute() else base / extra
+            if not allow_outside and not _inside(extra, folder):
+                raise scene_error(str(where), f"search path '{el.get('value')}' is outside the scene's folder "
+                                  f"{folder} (set scenes.allow_outside_files = true to allow it)")
+            bases.insert(0, extra.resolve())
+            parent.remove(el)
+            continue
         if el.tag == "string" and el.get("name") == "filename" and el.get("value"):
-            el.set("value", str(_file(el.get("value"), base, folder, allow_outside, where, files)))
-        _expand(el, where, folder, defaults, allow_outside, files, depth)
+            el.set("value", str(_file(el.get("value"), bases, folder, allow_outside, where, files)))
+        _expand(el, where, folder, defaults, allow_outside, files, depth, bases)
         i += 1
+
+
+def _upgrade(tree: SceneTree) -> None:
+    root = tree.root
+    try:
+        major = int(root.get("version", "3").split(".")[0])
+    except ValueError:
+        major = 3
+    for el in root.iter():
+        if major < 2 and el.get("name") and el.tag != "default":
+            el.set("name", _CAMEL.sub(r"\1_\2", el.get("name")).lower())
+        if el.tag == "spectrum" and el.get("value") and ":" not in el.get("value"):
+            try:
+                values = [float(v) for v in el.get("value").replace(",", " ").split()]
+            except ValueError:
+                continue
+            if len(values) in (1, 3):  # 0.6's constant or three-sample spectrum: a grey or an RGB value
+                el.tag = "float" if len(values) == 1 else "rgb"
+                tree.upgraded.append(f"spectrum '{el.get('name')}' {el.get('value')} read as {el.tag}")
+        if el.tag == "string" and el.get("name") == "distribution" and el.get("value") not in _DISTRIBUTIONS:
+            tree.upgraded.append(f"microfacet distribution '{el.get('value')}' replaced by ggx")
+            el.set("value", "ggx")  # 0.6's "as" / "phong" have no Mitsuba 3 plugin: the nearest one
 
 
 def _drop_render_settings(tree: SceneTree) -> None:
@@ -182,8 +230,8 @@ def _reduce_sensor(el: ET.Element) -> None:
 
 def _index(tree: SceneTree) -> None:
     n = 0
-    for el in tree.root:
-        if el.get("id"):
+    for el in tree.root.iter():  # nested objects with ids can be referenced too
+        if el.get("id") and el.tag != "ref":
             tree.ids[el.get("id")] = el
     for el in tree.root:
         if el.tag != "shape":
