@@ -17,8 +17,8 @@ is generic (``kitchen/scene.xml`` -> ``kitchen``; ``svlight.scenes.house_ids``).
 claiming one id are both listed: each becomes an ingest unit that fails on its own.
 
 A house's ``digest`` is the sha256 of its content (sidecar + mesh files, XML + the files
-it names, or the generator version + params + seed), so unit keys follow content, not
-paths. A listed file that does not exist gets ``digest = "missing:<path>"``: its unit
+it names, each salted with its loader's version, or the generator version + params + seed),
+so unit keys follow content (and how it is read), not paths. A listed file that does not exist gets ``digest = "missing:<path>"``: its unit
 exists and fails with a clear SceneError when loaded. Files outside a sidecar's folder are
 refused when loaded unless ``allow_outside_files`` (and are left out of the digest).
 """
@@ -36,7 +36,9 @@ from typing import Any
 import numpy as np
 
 from svlight.scenes.house_ids import default_house_id
+from svlight.scenes.meshfile import LOADER_VERSION as MESH_LOADER_VERSION
 from svlight.scenes.meshfile import READ_FORMATS, load_mesh_house, mesh_files, read_sidecar, referenced_files
+from svlight.scenes.mitsuba_xml import LOADER_VERSION as XML_LOADER_VERSION
 from svlight.scenes.mitsuba_xml import load_xml_house, xml_house_id
 from svlight.scenes.mitsuba_xml import referenced_files as referenced_files_xml
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
@@ -206,18 +208,23 @@ def _file_ref(source: str, path: Path, allow_outside: bool = False) -> HouseRef:
             sidecar = read_sidecar(path)
         except SceneError:
             # Unreadable sidecar: keep the unit (its load reports the problem), keyed on its bytes.
-            return HouseRef(default_house_id(path), source, str(path), _sha256([path]))
+            return HouseRef(default_house_id(path), source, str(path), _sha256([path], _MESH_SALT))
         if not sidecar.mesh.is_file():
             return HouseRef(sidecar.house_id, source, str(path), f"missing:{sidecar.mesh}")
         files = mesh_files(sidecar, allow_outside)
         if not sidecar.implicit:
             files = [path, *files]
-        return HouseRef(sidecar.house_id, source, str(path), _sha256(files))
-    return HouseRef(xml_house_id(path), source, str(path), _sha256([path, *referenced_files_xml(path)]))
+        return HouseRef(sidecar.house_id, source, str(path), _sha256(files, _MESH_SALT))
+    return HouseRef(xml_house_id(path), source, str(path), _sha256([path, *referenced_files_xml(path)], _XML_SALT))
 
 
-def _sha256(files: list[Path]) -> str:
-    h = hashlib.sha256()
+# The loaders' versions key the digest: a loader that reads the same files differently re-ingests them.
+_MESH_SALT = f"mesh loader {MESH_LOADER_VERSION}"
+_XML_SALT = f"mitsuba_xml loader {XML_LOADER_VERSION}"
+
+
+def _sha256(files: list[Path], salt: str) -> str:
+    h = hashlib.sha256(salt.encode())
     for f in files:
         data = f.read_bytes()
         # Length-prefixed so moving bytes between files changes the digest.
