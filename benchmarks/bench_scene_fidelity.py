@@ -18,9 +18,10 @@ for every light, small images) in ``--work``, then measured:
   one-sided emitters the back is not counted);
 - luminance: median over the pipeline's camera images of their median luminance, over 0.18;
 - placement: cameras and kept probes below the floor (a ray straight down, passing through
-  the slanted or vertical surfaces it grazes, meets no upward-facing surface) or outside (fewer than 70 % of 64 rays in all directions hit
-  geometry), and kept probes within 5 cm of an emitter — ray casts made here, independent of
-  the stages' own rules.
+  the slanted or vertical surfaces it grazes, meets no upward-facing surface) or outside
+  (fewer than 70 % of 64 rays in all directions hit geometry), and kept probes within 5 cm
+  of an emitter — ray casts made here, independent of the stages' own rules. Cameras the
+  source supplies are reported apart from sampled ones.
 """
 
 from __future__ import annotations

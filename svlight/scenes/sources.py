@@ -18,9 +18,10 @@ claiming one id are both listed: each becomes an ingest unit that fails on its o
 
 A house's ``digest`` is the sha256 of its content (sidecar + mesh files, XML + the files
 it names, each salted with its loader's version, or the generator version + params + seed),
-so unit keys follow content (and how it is read), not paths. A listed file that does not exist gets ``digest = "missing:<path>"``: its unit
-exists and fails with a clear SceneError when loaded. Files outside a sidecar's folder are
-refused when loaded unless ``allow_outside_files`` (and are left out of the digest).
+so unit keys follow content (and how it is read), not paths. A listed file that does not
+exist gets ``digest = "missing:<path>"``: its unit exists and fails with a clear SceneError
+when loaded. Files outside a sidecar's folder are refused when loaded unless
+``allow_outside_files`` (and are left out of the digest).
 """
 
 from __future__ import annotations

@@ -10,5 +10,5 @@ from svlight.scenes.meshfile.loader import LOADER_VERSION, load_mesh_house
 from svlight.scenes.meshfile.sidecar import READ_FORMATS, Sidecar, mesh_files, read_sidecar, referenced_files
 from svlight.scenes.meshfile.writer import WRITE_FORMATS, write_mesh_house
 
-__all__ = ["LOADER_VERSION", "READ_FORMATS", "WRITE_FORMATS", "Sidecar", "load_mesh_house", "mesh_files", "read_sidecar",
-           "referenced_files", "write_mesh_house"]
+__all__ = ["LOADER_VERSION", "READ_FORMATS", "WRITE_FORMATS", "Sidecar", "load_mesh_house", "mesh_files",
+           "read_sidecar", "referenced_files", "write_mesh_house"]
