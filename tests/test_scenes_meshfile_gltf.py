@@ -82,3 +82,23 @@ def test_truncated_glb_is_a_one_line_corrupt_mesh(tmp_path: Path, glb: Path) -> 
         load_mesh_house(path)
     assert str(err.value).startswith(str(path)) and "corrupt mesh" in str(err.value)
     assert "\n" not in str(err.value)
+
+
+def test_gltf_buffers_outside_the_scene_folder_are_refused(tmp_path: Path, glb: Path) -> None:
+    import json
+
+    import trimesh
+
+    scene = trimesh.load(str(glb), force="scene", process=False)
+    files = scene.export(file_type="gltf")
+    folder = tmp_path / "hall"
+    folder.mkdir()
+    doc = json.loads(files.pop("model.gltf"))
+    for name, data in files.items():  # buffers one folder up, where a scene must not reach
+        (tmp_path / name).write_bytes(data)
+    for buffer in doc["buffers"]:
+        buffer["uri"] = "../" + buffer["uri"]
+    (folder / "hall.gltf").write_text(json.dumps(doc))
+    with pytest.raises(SceneError, match=r"hall\.gltf: '.*gltf_buffer_0\.bin' is outside the scene folder"):
+        load_mesh_house(folder / "hall.gltf")
+    assert len(load_mesh_house(folder / "hall.gltf", allow_outside=True).shapes) == len(scene.graph.nodes_geometry)

@@ -25,10 +25,10 @@ from svlight.scenes.validate import scene_error
 REFLECTANCE_EXTRA = "svlight_reflectance"  # exact diffuse colour svlight's writer stores per mesh
 
 
-def read_trimesh_file(path: Path, textures: dict[str, Texture],
-                      default_reflectance: tuple[float, float, float]) -> tuple[list[RawShape], list[str]]:
+def read_trimesh_file(path: Path, textures: dict[str, Texture], default_reflectance: tuple[float, float, float],
+                      allow_outside: bool = False) -> tuple[list[RawShape], list[str]]:
     """Shapes of a GLB/glTF/PLY/STL/OFF file and notes on what was approximated."""
-    scene = _load_scene(path)
+    scene = _load_scene(path, allow_outside)
     by_name = _json_materials(path)
     notes: list[str] = []
     shapes: list[RawShape] = []
@@ -78,11 +78,14 @@ def read_trimesh_file(path: Path, textures: dict[str, Texture],
     return shapes, notes
 
 
-def _load_scene(path: Path) -> trimesh.Scene:
+def _load_scene(path: Path, allow_outside: bool) -> trimesh.Scene:
     where = str(path)
+    kwargs: dict[str, Any] = {}
+    if allow_outside:  # the caller checked the references; trimesh's resolver would refuse them again
+        kwargs["resolver"] = trimesh.resolvers.FilePathResolver(str(path), allow_anywhere=True)
     # process=False keeps vertices as stored (no merging/reordering): round trips stay exact.
     try:
-        scene = trimesh.load(str(path), force="scene", process=False)
+        scene = trimesh.load(str(path), force="scene", process=False, **kwargs)
     except Exception as exc:  # trimesh raises whatever its parsers raise on bad bytes
         raise scene_error(where, f"corrupt mesh ({type(exc).__name__}: {exc})") from None
     if not any(isinstance(g, trimesh.Trimesh) for g in scene.geometry.values()):

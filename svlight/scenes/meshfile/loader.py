@@ -35,7 +35,7 @@ def load_mesh_house(sidecar_path: str | Path, allow_outside: bool = False) -> Sc
     if suffix == ".obj":
         raws, notes = read_obj_file(sc, textures)
     else:
-        raws, notes = read_trimesh_file(mesh, textures, sc.default_reflectance)
+        raws, notes = read_trimesh_file(mesh, textures, sc.default_reflectance, allow_outside)
     shapes, explicit = [], set()
     single = len(raws) == 1
     for raw in raws:

@@ -86,7 +86,7 @@ def parse_obj(path: Path) -> ObjFile:
         keyword = parts[0]
         try:
             if keyword == "v":
-                positions.append(_floats(parts, 3, "v"))
+                positions.append(_floats(parts, 3, "v") if len(parts) < 4 else _xyz(parts))
             elif keyword == "vt":
                 uv = _floats(parts, 1, "vt")
                 texcoords.append((uv[0], uv[1] if len(uv) > 1 else 0.0))
@@ -94,7 +94,9 @@ def parse_obj(path: Path) -> ObjFile:
                 normals.append(_floats(parts, 3, "vn"))
             elif keyword == "f":
                 run = runs.setdefault((group, material), _Run(group, material))
-                corners = [_corner(tok, len(positions), len(texcoords), len(normals)) for tok in parts[1:]]
+                nv = len(positions)
+                corners = [_plain(tok, nv) if "/" not in tok else _corner(tok, nv, len(texcoords), len(normals))
+                           for tok in parts[1:]]
                 if len(corners) < 3:
                     raise ValueError(f"face with {len(corners)} vertices (at least 3 needed)")
                 for i in range(1, len(corners) - 1):  # fan: exact for convex polygons
@@ -128,6 +130,25 @@ def _floats(parts: list[str], need: int, keyword: str) -> tuple[float, ...]:
     if len(values) < need:
         raise ValueError(f"'{keyword}' line needs {need} numbers: {' '.join(parts)!r}")
     return values[:3] if keyword != "vt" else values[:2]
+
+
+def _xyz(parts: list[str]) -> tuple[float, float, float]:
+    try:
+        return float(parts[1]), float(parts[2]), float(parts[3])
+    except ValueError:
+        return _floats(parts, 3, "v")  # raises with the message
+
+
+def _plain(token: str, nv: int) -> tuple[int, int, int]:
+    """A corner with a vertex index only (the common case, kept fast)."""
+    try:
+        i = int(token)
+    except ValueError:
+        raise ValueError(f"bad face corner {token!r} (not an integer index)") from None
+    j = i - 1 if i > 0 else nv + i
+    if i == 0 or not 0 <= j < nv:
+        _index(token, nv, "vertex")  # raises with the message
+    return j, -1, -1
 
 
 def _index(token: str, count: int, what: str) -> int:
