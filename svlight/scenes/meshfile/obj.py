@@ -40,10 +40,13 @@ class ObjFile:
 
 
 @dataclass
-class _Run:
-    group: str | None
-    material: str | None
-    corners: list[tuple[int, int, int]] = field(default_factory=list)  # (v, vt, vn) 0-based, -1 = absent
+class _Faces:
+    """Face statements as read, resolved in bulk after the file is read (the slow part of OBJ files)."""
+
+    lines: list[int] = field(default_factory=list)  # line number of each face
+    runs: list[int] = field(default_factory=list)  # index of the (group, material) run of each face
+    tokens: list[list[str]] = field(default_factory=list)  # its corner tokens
+    counts: list[tuple[int, int, int]] = field(default_factory=list)  # v / vt / vn defined before it
 
 
 def logical_lines(text: str) -> list[tuple[int, str]]:
@@ -75,7 +78,8 @@ def parse_obj(path: Path) -> ObjFile:
     positions: list[tuple[float, float, float]] = []
     texcoords: list[tuple[float, float]] = []
     normals: list[tuple[float, float, float]] = []
-    runs: dict[tuple[str | None, str | None], _Run] = {}
+    runs: dict[tuple[str | None, str | None], int] = {}
+    faces = _Faces()
     mtllibs: list[str] = []
     group: str | None = None
     material: str | None = None
@@ -88,19 +92,19 @@ def parse_obj(path: Path) -> ObjFile:
             if keyword == "v":
                 positions.append(_floats(parts, 3, "v") if len(parts) < 4 else _xyz(parts))
             elif keyword == "vt":
-                uv = _floats(parts, 1, "vt")
-                texcoords.append((uv[0], uv[1] if len(uv) > 1 else 0.0))
+                if len(parts) >= 3:
+                    texcoords.append(_uv(parts))
+                else:
+                    texcoords.append((_floats(parts, 1, "vt")[0], 0.0))
             elif keyword == "vn":
                 normals.append(_floats(parts, 3, "vn"))
             elif keyword == "f":
-                run = runs.setdefault((group, material), _Run(group, material))
-                nv = len(positions)
-                corners = [_plain(tok, nv) if "/" not in tok else _corner(tok, nv, len(texcoords), len(normals))
-                           for tok in parts[1:]]
-                if len(corners) < 3:
-                    raise ValueError(f"face with {len(corners)} vertices (at least 3 needed)")
-                for i in range(1, len(corners) - 1):  # fan: exact for convex polygons
-                    run.corners += [corners[0], corners[i], corners[i + 1]]
+                if len(parts) < 4:
+                    raise ValueError(f"face with {len(parts) - 1} vertices (at least 3 needed)")
+                faces.lines.append(number)
+                faces.runs.append(runs.setdefault((group, material), len(runs)))
+                faces.tokens.append(parts[1:])
+                faces.counts.append((len(positions), len(texcoords), len(normals)))
             elif keyword in ("o", "g"):
                 name = line.split(None, 1)[1].strip() if len(parts) > 1 else ""
                 group = name or None
@@ -116,10 +120,81 @@ def parse_obj(path: Path) -> ObjFile:
         raise scene_error(where, "corrupt mesh: not an OBJ (no 'v' vertex lines)")
     if not runs:
         raise scene_error(where, "corrupt mesh: OBJ has vertices but no 'f' faces")
+    try:
+        corners, line_of_corner = _resolve(faces)
+    except _BadFace as bad:
+        raise scene_error(where, f"corrupt mesh: line {bad.line}: {bad.message}") from None
+    triangles, run_of_triangle = _fan(faces)
     pos = np.asarray(positions, np.float64)
     tex = np.asarray(texcoords, np.float64).reshape(-1, 2)
     nrm = np.asarray(normals, np.float64).reshape(-1, 3)
-    return ObjFile(path, [_build(run, pos, tex, nrm) for run in runs.values()], mtllibs)
+    shapes = []
+    for (grp, mat), r in runs.items():
+        tri = triangles[run_of_triangle == r]
+        shapes.append(_build(grp, mat, corners[tri.reshape(-1)], pos, tex, nrm))
+    return ObjFile(path, shapes, mtllibs)
+
+
+class _BadFace(Exception):
+    def __init__(self, line: int, message: str) -> None:
+        super().__init__(message)
+        self.line, self.message = line, message
+
+
+def _resolve(faces: _Faces) -> tuple[np.ndarray, np.ndarray]:
+    """Every face corner as 0-based (v, vt, vn), -1 where absent: ``[C, 3]``, and its face index."""
+    sizes = np.array([len(t) for t in faces.tokens], np.int64)
+    face_of_corner = np.repeat(np.arange(len(sizes)), sizes)
+    flat = " ".join(" ".join(t) for t in faces.tokens)
+    n_corners = int(sizes.sum())
+    slashes, doubles = flat.count("/"), flat.count("//")
+    width = {0: 1, n_corners: 2, 2 * n_corners: 3}.get(slashes)
+    if width is None or doubles not in (0, n_corners) or (doubles and width != 3):
+        return _resolve_slowly(faces), face_of_corner  # corners of mixed forms: one at a time
+    try:
+        values = np.array(flat.replace("//", " 0 ").replace("/", " ").split(), dtype=np.int64)
+    except ValueError:
+        return _resolve_slowly(faces), face_of_corner  # a non-integer: the slow path names it
+    if len(values) != n_corners * width:
+        return _resolve_slowly(faces), face_of_corner
+    raw = np.zeros((n_corners, 3), np.int64)
+    raw[:, :width] = values.reshape(n_corners, width)
+    counts = np.asarray(faces.counts, np.int64)[face_of_corner]
+    present = np.ones((n_corners, 3), bool)
+    present[:, width:] = False
+    if doubles:
+        present[:, 1] = False
+    resolved = np.where(raw > 0, raw - 1, counts + raw)
+    bad = present & ((raw == 0) | (resolved < 0) | (resolved >= counts))
+    if bad.any():
+        _resolve_slowly(faces, only=int(face_of_corner[np.argmax(bad.any(axis=1))]))
+    return np.where(present, resolved, -1), face_of_corner
+
+
+def _resolve_slowly(faces: _Faces, only: int | None = None) -> np.ndarray:
+    """Corner by corner (raises _BadFace naming the first bad one); ``only``: check one face."""
+    out: list[tuple[int, int, int]] = []
+    for k in range(len(faces.tokens)) if only is None else [only]:
+        nv, nt, nn = faces.counts[k]
+        try:
+            out += [_plain(tok, nv) if "/" not in tok else _corner(tok, nv, nt, nn) for tok in faces.tokens[k]]
+        except ValueError as exc:
+            raise _BadFace(faces.lines[k], str(exc)) from None
+    if only is not None:
+        raise AssertionError("bulk check found a bad corner the slow check accepts")  # pragma: no cover
+    return np.asarray(out, np.int64).reshape(-1, 3)
+
+
+def _fan(faces: _Faces) -> tuple[np.ndarray, np.ndarray]:
+    """Fan triangles ``[T, 3]`` of corner indices (exact for convex polygons) and each one's run."""
+    sizes = np.array([len(t) for t in faces.tokens], np.int64)
+    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    per_face = sizes - 2
+    face = np.repeat(np.arange(len(sizes)), per_face)
+    k = np.arange(int(per_face.sum())) - np.repeat(np.cumsum(per_face) - per_face, per_face)
+    first = start[face]
+    triangles = np.stack([first, first + k + 1, first + k + 2], axis=1)
+    return triangles, np.asarray(faces.runs, np.int64)[face]
 
 
 def _floats(parts: list[str], need: int, keyword: str) -> tuple[float, ...]:
@@ -137,6 +212,13 @@ def _xyz(parts: list[str]) -> tuple[float, float, float]:
         return float(parts[1]), float(parts[2]), float(parts[3])
     except ValueError:
         return _floats(parts, 3, "v")  # raises with the message
+
+
+def _uv(parts: list[str]) -> tuple[float, float]:
+    try:
+        return float(parts[1]), float(parts[2])
+    except ValueError:
+        raise ValueError(f"'vt' line with a non-number: {' '.join(parts)!r}") from None
 
 
 def _plain(token: str, nv: int) -> tuple[int, int, int]:
@@ -179,8 +261,9 @@ def _corner(token: str, nv: int, nt: int, nn: int) -> tuple[int, int, int]:
     return v, t, n
 
 
-def _build(run: _Run, pos: np.ndarray, tex: np.ndarray, nrm: np.ndarray) -> ObjShape:
-    corners = np.asarray(run.corners, np.int64).reshape(-1, 3)
+def _build(group: str | None, material: str | None, corners: np.ndarray, pos: np.ndarray, tex: np.ndarray,
+           nrm: np.ndarray) -> ObjShape:
+    corners = np.asarray(corners, np.int64).reshape(-1, 3)
     has_uv = bool(np.all(corners[:, 1] >= 0))
     has_n = bool(np.all(corners[:, 2] >= 0))
     # One output vertex per distinct (v, vt, vn) the faces use, in first-use order.
@@ -192,8 +275,8 @@ def _build(run: _Run, pos: np.ndarray, tex: np.ndarray, nrm: np.ndarray) -> ObjS
     unique = unique[order]
     faces = rank[inverse.reshape(-1)].reshape(-1, 3)
     return ObjShape(
-        group=run.group,
-        material=run.material,
+        group=group,
+        material=material,
         vertices=pos[unique[:, 0]],
         faces=faces,
         uvs=tex[unique[:, 1]] if has_uv else None,
