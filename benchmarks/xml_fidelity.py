@@ -24,13 +24,14 @@ import numpy as np
 
 from svlight.render.camera_render import render_camera
 from svlight.render.variant import activate, choose_variant
-from svlight.scenes.mitsuba_xml import load_xml_house
-from svlight.scenes.mitsuba_xml.tree import read_tree
+from svlight.scenes.mitsuba_xml import is_mitsuba_plugin, load_xml_house
+from svlight.scenes.mitsuba_xml.tree import read_tree, replace_unknown_bsdfs
 
 
 def reference_scene(path: Path, width: int, height: int, allow_outside: bool) -> mi.Scene:
     """Mitsuba's load of the scene svlight reads: its first sensor with a box-filtered film, path tracing."""
     tree = read_tree(path, allow_outside)
+    replace_unknown_bsdfs(tree, lambda name: is_mitsuba_plugin(mi, name))
     sensors = [el for el in tree.root if el.tag == "sensor"]
     for extra in sensors[1:]:
         tree.root.remove(extra)

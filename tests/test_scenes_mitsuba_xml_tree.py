@@ -183,3 +183,24 @@ def test_a_ref_to_a_nested_bsdf_finds_it(tmp_path: Path) -> None:
     panel = next(s for s in rec.shapes if s.name == "panel")
     assert panel.material.base_color == pytest.approx((0.73, 0.71, 0.68))
     assert not panel.material.two_sided  # the ref names the inner, one-sided BSDF
+
+
+def test_bsdf_plugins_mitsuba_lacks_become_the_nearest_it_has(tmp_path: Path) -> None:
+    body = """
+  <shape type="rectangle" id="mixed"><bsdf type="mixturebsdf"><string name="weights" value="0.3, 0.7"/>
+    <bsdf type="diffuse"/><bsdf type="roughconductor"><string name="material" value="Al"/></bsdf></bsdf></shape>
+  <shape type="rectangle" id="acrylic"><bsdf type="roughdielectricGGX"><float name="alpha_u" value="0.09"/>
+    <float name="alpha_v" value="0.09"/><integer name="scattering_order_max" value="20"/>
+    <string name="int_ior" value="acrylic glass"/></bsdf></shape>
+  <shape type="rectangle" id="velvet"><bsdf type="velvetbsdf"><rgb name="diffuse_reflectance" value="0.4, 0.1, 0.1"/>
+    <float name="sheen" value="0.5"/></bsdf></shape>
+"""
+    rec = load_xml_house(str(_write(tmp_path, body)))
+    m = {s.name: s.material for s in rec.shapes}
+    assert m["mixed"].kind == "conductor" and m["mixed"].conductor == "Al"  # the heavier component
+    assert m["acrylic"].kind == "dielectric" and m["acrylic"].roughness == pytest.approx(0.3)
+    assert m["acrylic"].ior == pytest.approx(1.49, abs=0.01)  # Mitsuba's "acrylic glass"
+    assert m["velvet"].kind == "diffuse" and m["velvet"].base_color == pytest.approx((0.4, 0.1, 0.1))
+    assert {"unknown BSDF 'mixturebsdf' replaced by 'roughconductor'",
+            "unknown BSDF 'roughdielectricGGX' replaced by 'roughdielectric'",
+            "unknown BSDF 'velvetbsdf' replaced by 'diffuse'"} <= set(rec.meta["upgraded"])

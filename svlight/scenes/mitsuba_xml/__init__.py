@@ -37,7 +37,8 @@ from svlight.scenes.labels import infer_label
 from svlight.scenes.mitsuba_xml.geometry import mesh_of
 from svlight.scenes.mitsuba_xml.materials import MaterialInfo, material_of
 from svlight.scenes.mitsuba_xml.overrides import Overrides, override_path, read_overrides
-from svlight.scenes.mitsuba_xml.tree import AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths
+from svlight.scenes.mitsuba_xml.tree import (AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths,
+                                             replace_unknown_bsdfs)
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
 from svlight.scenes.validate import scene_error
 
@@ -98,6 +99,7 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
     tree = read_tree(path, allow_outside)
     rot = _Z_TO_Y if up == "z" else np.eye(3)
     with _load_variant(mi):
+        replace_unknown_bsdfs(tree, lambda name: is_mitsuba_plugin(mi, name))
         try:
             scene = mi.load_string(tree.text(), optimize=False)
         except Exception as exc:  # Mitsuba raises RuntimeError with its parser's message
@@ -126,6 +128,11 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
     for t in textures:
         record.add_texture(t)
     return record
+
+
+def is_mitsuba_plugin(mi, name: str) -> bool:
+    """Whether Mitsuba has a plugin of this name."""
+    return mi.PluginManager.instance().plugin_type(name) != mi.ObjectType.Unknown
 
 
 @contextmanager

@@ -21,10 +21,14 @@
 
 from __future__ import annotations
 
+import copy
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from svlight.scenes.validate import scene_error
 
@@ -242,3 +246,71 @@ def _index(tree: SceneTree) -> None:
             el.set("id", f"{AUTO_ID_PREFIX}{n}")
             tree.ids[el.get("id")] = el
         tree.shapes[el.get("id")] = el
+
+
+# Properties a nearest-plugin replacement keeps (others would be "unreferenced" errors in Mitsuba 3).
+_IOR = ("int_ior", "ext_ior")
+_ROUGH = ("alpha", "alpha_u", "alpha_v", "distribution")
+_KEPT_BY_PLUGIN = {
+    "diffuse": ("reflectance",),
+    "plastic": ("diffuse_reflectance", "specular_reflectance", *_IOR),
+    "dielectric": ("specular_reflectance", "specular_transmittance", *_IOR),
+    "conductor": ("material", "eta", "k", "specular_reflectance"),
+}
+_NEAREST_BY_TOKEN = (("mixture", "mix"), ("blend", "mix"), ("dielectric", "dielectric"), ("glass", "dielectric"),
+                     ("conductor", "conductor"), ("metal", "conductor"), ("plastic", "plastic"))
+
+
+def replace_unknown_bsdfs(tree: SceneTree, is_plugin: Callable[[str], bool]) -> None:
+    """Replace BSDF plugins Mitsuba lacks by the nearest it has (listed in ``tree.upgraded``).
+
+    ``mixturebsdf``-like plugins become their heaviest component; names with "dielectric" /
+    "glass", "conductor" / "metal", "plastic" the matching (rough) plugin with the
+    properties it accepts; anything else a diffuse of its (diffuse) reflectance.
+    """
+    for _ in range(MAX_INCLUDE_DEPTH):  # a mixture of unknown plugins is unwrapped level by level
+        parents = {child: parent for parent in tree.root.iter() for child in parent}
+        unknown = [el for el in tree.root.iter("bsdf") if el.get("type") and not is_plugin(el.get("type"))]
+        if not unknown:
+            return
+        for el in unknown:
+            parent = parents.get(el)
+            if parent is None or el not in list(parent):
+                continue  # inside an element replaced in this round: the next round sees it
+            new = _nearest_bsdf(el)
+            if el.get("id") and not new.get("id"):
+                new.set("id", el.get("id"))
+            tree.upgraded.append(f"unknown BSDF '{el.get('type')}' replaced by '{new.get('type')}'")
+            index = list(parent).index(el)
+            parent.remove(el)
+            parent.insert(index, new)
+    _index(tree)
+
+
+def _nearest_bsdf(el: ET.Element) -> ET.Element:
+    kind = el.get("type", "").lower()
+    base = next((target for token, target in _NEAREST_BY_TOKEN if token in kind), "diffuse")
+    if base == "mix":
+        children = [c for c in el if c.tag in ("bsdf", "ref")]
+        weights_el = next((c for c in el if c.get("name") == "weights"), None)
+        try:
+            weights = [float(w) for w in (weights_el.get("value", "") if weights_el is not None else "").replace(
+                ",", " ").split()]
+        except ValueError:
+            weights = []
+        if children:
+            best = int(np.argmax(weights[: len(children)])) if len(weights) >= len(children) else 0
+            return copy.deepcopy(children[best])
+        base = "diffuse"
+    rough = "rough" in kind and base != "diffuse"
+    kept = _KEPT_BY_PLUGIN[base] + (_ROUGH if rough else ())
+    new = ET.Element("bsdf", {"type": ("rough" if rough else "") + base})
+    for c in el:
+        name = c.get("name", "")
+        if base == "diffuse" and name == "diffuse_reflectance":
+            c = copy.deepcopy(c)
+            c.set("name", "reflectance")
+            name = "reflectance"
+        if name in kept:
+            new.append(copy.deepcopy(c))
+    return new
