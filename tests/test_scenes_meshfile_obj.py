@@ -153,3 +153,12 @@ def test_map_options_are_skipped_and_names_keep_spaces() -> None:
     assert map_file_name("-s 1 1 1 -o 0 0 textures/oak floor.png".split()) == "textures/oak floor.png"
     assert map_file_name("-bm 0.5 -clamp on tex\\wood.jpg".split()) == "tex/wood.jpg"
     assert map_file_name(["-s", "2", "a.png"]) == "a.png"
+
+
+def test_names_with_spaces_unicode_and_shell_characters(tmp_path: Path) -> None:
+    folder = tmp_path / "maison d'été $(x) & co"
+    obj = write_obj_room(folder, name="salon ü;rm -rf")
+    (folder / "salon ü;rm -rf.mtl").rename(folder / "mat lib é.mtl")
+    obj.write_text(obj.read_text().replace("mtllib salon ü;rm -rf.mtl", "mtllib mat lib é.mtl"))
+    record = load_mesh_house(obj)
+    assert record.house_id == "salon ü;rm -rf" and record.shapes[0].material.base_color_texture in record.textures
