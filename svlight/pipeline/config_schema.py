@@ -53,7 +53,8 @@ class ScenesConfig:
     seed: int = opt(0, range=(0, 2**31 - 1), doc="procedural generator seed")
     paths: list = opt([], key=False, doc="mesh sidecars / XML files or folders (content is keyed, not the path)")
     allow_outside_files: bool = opt(False, key=False,
-                                    doc="XML scenes may include / name files outside their own folder (refused by "
+                                    doc="XML scenes and mesh sidecars (their mesh, MTL, textures, glTF buffers) "
+                                        "may name files outside their own folder (refused by "
                                         "default); not keyed: it decides whether a unit fails, not what it makes, "
                                         "so rerun refused units with --retry-failed")
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
