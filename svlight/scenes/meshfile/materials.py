@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from PIL import Image, UnidentifiedImageError
 
 from svlight.scenes.meshfile.mtl import MtlMaterial
 from svlight.scenes.record import Material, Texture, srgb_to_linear
@@ -55,8 +56,6 @@ class Converted:
 
 def load_texture(path: Path, textures: dict[str, Texture]) -> Texture:
     """Decode an image file into a Texture (stored once in ``textures``); SceneError naming the file."""
-    from PIL import Image, UnidentifiedImageError  # Pillow ships with trimesh's image support
-
     try:
         with Image.open(path) as img:
             img.load()
