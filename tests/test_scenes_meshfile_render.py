@@ -3,7 +3,6 @@ texture's linear mean, and the OBJ / glTF emitters light the room, not the ceili
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
