@@ -102,3 +102,21 @@ def test_gltf_buffers_outside_the_scene_folder_are_refused(tmp_path: Path, glb: 
     with pytest.raises(SceneError, match=r"hall\.gltf: '.*gltf_buffer_0\.bin' is outside the scene folder"):
         load_mesh_house(folder / "hall.gltf")
     assert len(load_mesh_house(folder / "hall.gltf", allow_outside=True).shapes) == len(scene.graph.nodes_geometry)
+
+
+def test_texture_image_names_label_generic_meshes(tmp_path: Path, glb: Path) -> None:
+    def edit(doc):
+        for node in doc["nodes"]:
+            if node.get("name") == "floor":
+                node["name"] = "Mesh.004"
+        for mesh in doc["meshes"]:
+            mesh["name"] = "Mesh.004" if mesh.get("name") == "floor" else mesh.get("name")
+        for m in doc["materials"]:
+            if m["name"] == "oak":
+                m["name"] = "Material.002"
+        doc["images"][0]["name"] = "Planks_Floor_basecolor"
+
+    path = tmp_path / "generic.glb"
+    path.write_bytes(patch_glb_json(glb.read_bytes(), edit))
+    shape = load_mesh_house(path).shapes[0]
+    assert shape.name == "Mesh.004" and shape.material.name == "Material.002" and shape.label == "floor"

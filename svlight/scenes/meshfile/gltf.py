@@ -104,12 +104,23 @@ def _nodes(scene: trimesh.Scene) -> Iterator[tuple[str, str, np.ndarray]]:
 
 
 def _json_materials(path: Path) -> dict[str, dict[str, Any]]:
-    """glTF material entries by name (names used twice are left out: no exact match)."""
+    """glTF material entries by name (names used twice are left out: no exact match).
+
+    Each entry gains ``"_image_names"``: the uri or name of the images its textures use
+    (labels read their stems: "oak_floor_basecolor.png" says floor).
+    """
     if path.suffix.lower() not in (".glb", ".gltf"):
         return {}
     try:
-        materials = gltf_json(path).get("materials", [])
-    except (ValueError, OSError):
-        return {}  # trimesh reports a broken file
+        doc = gltf_json(path)
+        materials = [dict(m) for m in doc.get("materials", [])]
+        textures, images = doc.get("textures", []), doc.get("images", [])
+        for m in materials:
+            refs = [m.get("pbrMetallicRoughness", {}).get("baseColorTexture"), m.get("emissiveTexture")]
+            sources = [textures[r["index"]].get("source") for r in refs if isinstance(r, dict) and "index" in r]
+            m["_image_names"] = tuple(str(images[i].get("uri") or images[i].get("name") or "")
+                                      for i in sources if isinstance(i, int))
+    except (ValueError, OSError, KeyError, IndexError, TypeError, AttributeError):
+        return {}  # trimesh reports a broken file; a malformed table only loses the exact factors
     names = [str(m.get("name", "")) for m in materials]
     return {n: m for n, m in zip(names, materials) if n and names.count(n) == 1}

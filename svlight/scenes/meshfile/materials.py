@@ -191,7 +191,8 @@ def pbr_material(gltf: dict[str, Any] | None, trimesh_material: Any, textures: d
     if e_image is not None and emission.max() > 0:
         emission = emission * np.asarray(pil_texture(e_image, textures).linear_mean())
         notes.append(f"{name}: emissive texture reduced to its mean (emitters carry one radiance)")
-    return Converted(material, tuple(float(max(x, 0.0)) for x in emission), (), notes,  # type: ignore[arg-type]
+    names = tuple(n for n in (gltf or {}).get("_image_names", ()) if n)
+    return Converted(material, tuple(float(max(x, 0.0)) for x in emission), names, notes,  # type: ignore[arg-type]
                      emitter_two_sided=two_sided)
 
 
