@@ -3,11 +3,12 @@
 For each XML file: ingest it (``load_xml_house``, with its override file if any), render its
 first camera from the record with svlight's camera renderer, and render the same camera
 from Mitsuba's own load of the same shapes, BSDFs and emitters (the reduced XML svlight
-reads, with a box-filtered film of the same size and the ``path`` integrator). Both are
-rendered twice with different seeds. Prints, per scene, the ratio of mean radiance
-(svlight / Mitsuba), the per-pixel relative RMSE of svlight vs Mitsuba and of Mitsuba vs
-Mitsuba (the noise), and their ratio (≈ 1 when the record renders as the file does), as
-medians over ``--repeats`` seed pairs, plus what ingest approximated.
+reads, with a box-filtered film of the same size and the ``path`` integrator), svlight once
+and Mitsuba twice per repeat with different seeds. Prints, per scene, the ratio of mean
+radiance (svlight / Mitsuba, over all renders: per-render means of firefly-heavy scenes
+scatter), the per-pixel relative RMSE of svlight vs Mitsuba and of Mitsuba vs Mitsuba (the
+noise) as medians over ``--repeats``, their ratio (about 1 when the record renders as the
+file does), and what ingest approximated.
 
     python benchmarks/xml_fidelity.py SCENE.xml [...] [--width 64] [--spp 64] [--repeats 3]
         [--allow-outside]   # for scenes whose meshes live beside their folder (<path value="../..">)
@@ -62,20 +63,21 @@ def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool
     if record.meta.get("up") == "z" or record.meta.get("unit", 1.0) != 1.0:
         return {"scene": str(path), "error": "override turns or scales the scene: compare before overrides"}
     ref = reference_scene(path, width, height, allow_outside)
-    ratios, errors, noises = [], [], []
+    ours_means, ref_means, errors, noises = [], [], [], []
     for k in range(repeats):
         a = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 1), np.float64)[..., :3]
         b = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 2), np.float64)[..., :3]
         ours = render_camera(record, pose, width=width, height=height, spp=spp, seed=1000 + k,
                              aov_spp=1, environment=record.environment)["rgb"].astype(np.float64)
         mean = a.mean()
-        ratios.append(ours.mean() / mean)
+        ours_means.append(ours.mean())
+        ref_means += [a.mean(), b.mean()]
         errors.append(np.sqrt(np.mean((ours - a) ** 2)) / mean)
         noises.append(np.sqrt(np.mean((b - a) ** 2)) / mean)
     error, noise = float(np.median(errors)), float(np.median(noises))
     notes = sorted({n["note"].split(":")[0] for n in record.meta.get("approximated", [])})
     return {"scene": str(path), "shapes": len(record.shapes), "textures": len(record.textures),
-            "mean_ratio": float(np.median(ratios)), "rel_rmse": error, "noise": noise,
+            "mean_ratio": float(np.mean(ours_means) / np.mean(ref_means)), "rel_rmse": error, "noise": noise,
             "error_over_noise": error / noise if noise > 0 else float("nan"), "approximated": "; ".join(notes)}
 
 
