@@ -149,6 +149,8 @@ def resolve_paths(cfg: Config, base: Path) -> Config:
         return x if (not x or "://" in x or Path(x).is_absolute()) else str((base / x).resolve())
 
     cfg.scenes.paths = [absolute(x) for x in cfg.scenes.paths]
+    front = cfg.scenes.threedfront
+    front.future_path, front.texture_path = absolute(front.future_path), absolute(front.texture_path)
     cfg.panoramas.hdri_dir = absolute(cfg.panoramas.hdri_dir)
     return cfg
 

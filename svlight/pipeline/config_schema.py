@@ -46,17 +46,34 @@ class ProceduralConfig:
 
 
 @dataclass
+class ThreedFrontConfig:
+    future_path: str = opt("", key=False, doc="the 3D-FUTURE-model folder (model_info.json + one folder per model "
+                                              "jid); its models' content is keyed, not the path")
+    texture_path: str = opt("", key=False, doc="the 3D-FRONT-texture folder for floor / wall / ceiling textures; "
+                                               "empty = those meshes keep their colours")
+    missing: str = opt("fail", choices=("fail", "skip"),
+                       doc="a missing model, texture or category: fail the house naming the file, or skip the "
+                           "object and record it (meta skipped / skipped_count); real 3D-FRONT needs skip for "
+                           "its unpublished models")
+    lamp_radiance: float = opt(0.12, range=(1e-6, 1e3),
+                               doc="radiance of lamp shades / bulbs and LightBand meshes before the lights stage "
+                                   "(normalised like every foreign source; 0.12 = the procedural lights)")
+
+
+@dataclass
 class ScenesConfig:
-    source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml"))
+    source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml", "3dfront"))
     n_houses: int = opt(8, range=(1, 10_000_000), doc="procedural houses to generate")
     max_files: int = opt(0, range=(0, 10_000_000), doc="mesh / XML sources: at most this many files; 0 = all")
     seed: int = opt(0, range=(0, 2**31 - 1), doc="procedural generator seed")
-    paths: list = opt([], key=False, doc="mesh sidecars / XML files or folders (content is keyed, not the path)")
+    paths: list = opt([], key=False, doc="mesh sidecars / XML files / 3D-FRONT house files or folders (content "
+                                         "is keyed, not the path)")
     allow_outside_files: bool = opt(False, key=False,
                                     doc="XML scenes may include / name files outside their own folder (refused by "
                                         "default); not keyed: it decides whether a unit fails, not what it makes, "
                                         "so rerun refused units with --retry-failed")
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
+    threedfront: ThreedFrontConfig = field(default_factory=ThreedFrontConfig)
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """The scene-source API the ingest stage calls: list the houses of a config, load one.
 
 ``cfg`` is the scenes config section (duck-typed): ``source`` ("procedural" | "mesh" |
-"mitsuba_xml"), ``n_houses``, ``seed``, ``paths``, ``max_files``, ``allow_outside_files`` and
+"mitsuba_xml" | "3dfront"), ``n_houses``, ``seed``, ``paths``, ``max_files``, ``allow_outside_files`` and
 ``procedural`` (fields of ``ProceduralParams``; ``n_rooms`` 0 or None draws the count).
 
 ``paths`` holds files or folders. A folder is scanned, with its immediate subfolders (the
@@ -11,6 +11,8 @@ Every file found is listed, sorted, capped at ``max_files`` when it is positive
 (``n_houses`` is the procedural count only). A folder with nothing to list, a path that
 does not exist and is not a scene file, or an empty ``paths`` is a configuration error
 (``SceneError`` at listing time: the build stops before it starts).
+3D-FRONT house files (``*.json``) are listed and digested by ``svlight.scenes.threedfront``
+(``threedfront``: its config section).
 
 House ids: the sidecar's ``house_id``, else the file stem, or the folder name when the stem
 is generic (``kitchen/scene.xml`` -> ``kitchen``; ``svlight.scenes.house_ids``). Two files
@@ -43,16 +45,17 @@ from svlight.scenes.mitsuba_xml import load_xml_house, xml_house_id
 from svlight.scenes.mitsuba_xml import referenced_files as referenced_files_xml
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
+from svlight.scenes.threedfront import FrontOptions, front_house_refs, house_digest, load_front_house
 from svlight.scenes.validate import scene_error, validate_record
 
-SOURCES = ("procedural", "mesh", "mitsuba_xml")
+SOURCES = ("procedural", "mesh", "mitsuba_xml", "3dfront")
 _SUFFIX = {"mesh": ".toml", "mitsuba_xml": ".xml"}
 
 
 @dataclass(frozen=True)
 class HouseRef:
     house_id: str
-    source: str  # "procedural" | "mesh" | "mitsuba_xml"
+    source: str  # "procedural" | "mesh" | "mitsuba_xml" | "3dfront"
     location: str  # procedural: "seed=<int>"; files: the sidecar / xml path
     digest: str  # sha256 hex of the source content, or "missing:<path>"
 
@@ -63,13 +66,15 @@ def list_houses(cfg: Any) -> list[HouseRef]:
     if source == "procedural":
         params = procedural_params(cfg.procedural)
         return [_procedural_ref(int(cfg.seed), i, params) for i in range(int(cfg.n_houses))]
-    if source not in _SUFFIX:
+    if source not in _SUFFIX and source != "3dfront":
         raise ValueError(f"unknown scene source {source!r} (one of {', '.join(SOURCES)})")
     paths = [str(p) for p in cfg.paths]
     if not paths:
         raise SceneError(f"scenes.paths is empty: scenes.source = {source!r} needs files or folders to read")
-    files = _scan(paths, source)
     cap = int(getattr(cfg, "max_files", 0) or 0)
+    if source == "3dfront":
+        return [HouseRef(i, source, loc, d) for i, loc, d in front_house_refs(paths, cfg.threedfront, cap)]
+    files = _scan(paths, source)
     if cap > 0:
         files = files[:cap]
     allow = _allow_outside(cfg)
@@ -90,6 +95,12 @@ def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
         if _procedural_digest(params, seed) != ref.digest:
             raise scene_error(origin, "procedural params differ from those it was listed with: list the houses again")
         record = generate_house(ref.house_id, seed, params)
+    elif ref.source == "3dfront":
+        if house_digest(Path(ref.location), FrontOptions.of(cfg.threedfront))[1] != ref.digest:
+            raise scene_error(ref.location, "changed since it was listed (content digest of the house file or "
+                                            "its models differs): list the houses again")
+        record = load_front_house(ref.location, cfg.threedfront, house_id=ref.house_id)
+        origin = ref.location
     else:
         current = _file_ref(ref.source, Path(ref.location), _allow_outside(cfg)).digest
         if current != ref.digest:

@@ -1,0 +1,13 @@
+"""Houses from 3D-FRONT (house JSON files) furnished with 3D-FUTURE models.
+
+One module per concern: ``house_json`` (the house file), ``transform`` (instance placement),
+``catalogue`` (the 3D-FUTURE folder: categories and models), ``lamps`` (which faces emit),
+``labels`` (mesh types and categories -> record labels), ``loader`` (the record),
+``listing`` (house files of a folder, house ids and content digests). Rules: docs/scenes.md.
+"""
+
+from svlight.scenes.threedfront.listing import front_house_refs, house_digest
+from svlight.scenes.threedfront.loader import LOADER_VERSION, MISSING_POLICIES, FrontOptions, load_front_house
+
+__all__ = ["LOADER_VERSION", "MISSING_POLICIES", "FrontOptions", "front_house_refs", "house_digest",
+           "load_front_house"]
