@@ -69,6 +69,7 @@ class _Build:
     lamps: list[dict[str, Any]] = field(default_factory=list)
     notes: set[str] = field(default_factory=set)
     models: dict[str, tuple[list[ModelPart], str | None]] = field(default_factory=dict)
+    failed: dict[str, tuple[str, str]] = field(default_factory=dict)  # jid -> (file, reason)
     names: set[str] = field(default_factory=set)
 
     def missing(self, path: str, reason: str) -> None:
@@ -190,17 +191,21 @@ def _category(b: _Build, jid: str, own: str | None) -> str | None:
 
 
 def _model(b: _Build, future: Path, jid: str) -> tuple[list[ModelPart], str | None] | None:
-    """Parts and texture key of a model (loaded once per house); None when skipped."""
+    """Parts and texture key of a model (read once per house); None when it is missing (each placement counts)."""
+    if jid in b.failed:
+        b.missing(*b.failed[jid])
+        return None
     if jid in b.models:
         return b.models[jid]
+    tex_path = model_texture(future, jid)
     try:
         parts = read_model(future, jid)
+        if not tex_path.is_file():
+            raise scene_error(str(tex_path), f"3D-FUTURE model texture not found (furniture jid {jid})")
     except SceneError as exc:
-        b.missing(*str(exc).split(": ", 1))
-        return None
-    tex_path = model_texture(future, jid)
-    if not tex_path.is_file():
-        b.missing(str(tex_path), f"3D-FUTURE model texture not found (furniture jid {jid})")
+        path, reason = str(exc).split(": ", 1)
+        b.failed[jid] = (path, reason)
+        b.missing(path, reason)
         return None
     key = load_texture(tex_path, b.textures).key
     b.models[jid] = (parts, key)

@@ -1,0 +1,180 @@
+"""The 3D-FRONT source on a fixture house written in the published schema: labels, rooms, window,
+door, lamps, the sofa's texture, placement, the missing-file policy, listing and digests."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from threedfront_fixtures import (
+    FLOOR_TEXTURE, GHOST, HOUSE_UID, LAMP, SOFA, SOFA_TEXTURE, house_json, write_front_dataset)
+from svlight.scenes.record import SceneError, SceneRecord, Texture
+from svlight.scenes.sources import list_houses, load_house
+from svlight.scenes.threedfront import load_front_house
+from svlight.scenes.threedfront.transform import place_points, quaternion_matrix
+from svlight.pipeline.config import preset_config
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory) -> dict[str, Path]:
+    return write_front_dataset(tmp_path_factory.mktemp("front"))
+
+
+def _section(d: dict[str, Path], **over) -> dict:
+    return {"future_path": str(d["future"]), "texture_path": str(d["textures"]), **over}
+
+
+@pytest.fixture(scope="module")
+def record(dataset) -> SceneRecord:
+    return load_front_house(dataset["front"] / f"{HOUSE_UID}.json", _section(dataset))
+
+
+def _by_label(rec: SceneRecord, label: str) -> list:
+    return [s for s in rec.shapes if s.label == label]
+
+
+def test_quaternions_are_x_y_z_w_as_scipy_reads_them() -> None:
+    rng = np.random.default_rng(3)
+    for q in rng.normal(size=(5, 4)):
+        q /= np.linalg.norm(q)
+        assert np.allclose(quaternion_matrix(tuple(q)), Rotation.from_quat(q).as_matrix(), atol=1e-12)
+    # 90 degrees about +Y turns model +X to world -Z, after the per-axis scale, before the translation.
+    s = np.sin(np.pi / 4)
+    out = place_points(np.array([[1.0, 0.0, 0.0]]), np.array([1.0, 2.0, 3.0]), np.array([0, s, 0, s]),
+                       np.array([2.0, 1.0, 1.0]))
+    assert np.allclose(out, [[1.0, 2.0, 1.0]])
+
+
+def test_labels_rooms_window_and_door(record: SceneRecord) -> None:
+    assert record.house_id == HOUSE_UID and record.source == "3dfront"
+    assert [r.name for r in record.rooms] == ["LivingRoom-101", "Bedroom-102"]
+    assert record.meta["room_types"] == ["LivingRoom", "Bedroom"]
+    assert np.allclose(record.rooms[0].bbox_min, (0, 0, 0)) and np.allclose(record.rooms[0].bbox_max, (4, 2.6, 3))
+    assert np.allclose(record.rooms[1].bbox_min, (4, 0, 0)) and np.allclose(record.rooms[1].bbox_max, (7, 2.6, 3))
+    assert {s.label for s in record.shapes} == {"floor", "ceiling", "wall", "window", "door", "furniture", "light"}
+    (window,) = _by_label(record, "window")
+    assert window.room == 0 and np.allclose(window.vertices[:, 2], 0.0)
+    assert np.allclose(window.vertices.min(0), (1.5, 0.9, 0.0)) and np.allclose(window.vertices.max(0), (2.5, 2.0, 0))
+    (door,) = _by_label(record, "door")
+    assert np.allclose(door.vertices.min(0), (4.0, 0.0, 1.0))
+    assert len(_by_label(record, "floor")) == 2 and {s.room for s in _by_label(record, "floor")} == {0, 1}
+    # The house marks one furniture entry unpublished: left out and counted, not an error.
+    assert record.meta["unpublished"] == 1 and not any(GHOST in s.name for s in record.shapes)
+    assert record.meta["skipped"] == [] and record.meta["skipped_count"] == 0
+
+
+def test_lamps_emit_from_their_shades_only(record: SceneRecord) -> None:
+    lights = _by_label(record, "light")
+    assert len(lights) == 2 and all(s.emitter_two_sided for s in lights)
+    assert all(s.emission == pytest.approx((0.12, 0.12, 0.12)) for s in lights)
+    assert not any(s.is_emitter for s in record.shapes if s.label != "light")  # the MTL's Ke is ignored
+    floor_lamp = next(s for s in lights if s.room == 0)
+    assert floor_lamp.vertices[:, 1].min() >= 1.2 - 1e-6  # its shade (1.2 .. 1.6 m), not pole or base
+    pendant = next(s for s in lights if s.room == 1)
+    assert "lampshade" in pendant.name and np.allclose(pendant.vertices[:, 1].min(), 1.7)
+    rules = {m["jid"]: m["rule"] for m in record.meta["lamps"]}
+    assert rules[LAMP].startswith("standing lamp") and len(rules) == 2
+
+
+def test_sofa_is_textured_instanced_and_placed(record: SceneRecord) -> None:
+    parts = [s for s in record.shapes if s.label == "furniture" and s.name.split("/")[-1] in ("seat", "back")]
+    assert len(parts) == 4  # two placements of the sofa, two parts each
+    keys = {s.material.base_color_texture for s in parts}
+    assert keys == {Texture.key_of(SOFA_TEXTURE)} and np.array_equal(record.textures[keys.pop()].pixels, SOFA_TEXTURE)
+    assert all(s.uvs is not None and len(s.uvs) == len(s.vertices) for s in parts)
+    lo = np.min([s.vertices.min(0) for s in parts if s.room == 0], axis=0)
+    hi = np.max([s.vertices.max(0) for s in parts if s.room == 0], axis=0)
+    assert np.allclose(lo, (1.0, 0.0, 1.95)) and np.allclose(hi, (3.0, 0.9, 2.85))
+    # The bedroom's copy: x scaled by 0.8, then turned 90 degrees about +Y: 0.9 m along x, 1.6 m along z.
+    lo = np.min([s.vertices.min(0) for s in parts if s.room == 1], axis=0)
+    hi = np.max([s.vertices.max(0) for s in parts if s.room == 1], axis=0)
+    assert np.allclose(hi - lo, (0.9, 0.9, 1.6), atol=1e-5)
+    floor = _by_label(record, "floor")[0]
+    assert np.array_equal(record.textures[floor.material.base_color_texture].pixels, FLOOR_TEXTURE)
+
+
+def test_round_trip_through_arrays(record: SceneRecord) -> None:
+    back = SceneRecord.from_arrays(*record.to_arrays())
+    assert [s.name for s in back.shapes] == [s.name for s in record.shapes]
+    assert back.meta["lamps"] == record.meta["lamps"] and len(back.textures) == len(record.textures)
+
+
+def _broken(tmp: Path) -> dict[str, Path]:
+    return write_front_dataset(tmp, {"good": house_json("good"), "broken": house_json("broken", sofa_jid="no-such-sofa")})
+
+
+def test_missing_model_fails_the_house_naming_the_file(tmp_path: Path) -> None:
+    d = _broken(tmp_path)
+    with pytest.raises(SceneError) as err:
+        load_front_house(d["front"] / "broken.json", _section(d))
+    msg = str(err.value)
+    assert "\n" not in msg and str(d["future"] / "no-such-sofa" / "raw_model.obj") in msg
+
+
+def test_skip_policy_drops_the_object_and_counts_it(tmp_path: Path) -> None:
+    d = _broken(tmp_path)
+    (d["future"] / LAMP / "texture.png").unlink()
+    rec = load_front_house(d["front"] / "broken.json", _section(d, missing="skip"))
+    assert rec.meta["skipped_count"] == 3  # the sofa whose model is missing, placed twice, and the lamp
+    assert any("no-such-sofa/raw_model.obj" in s for s in rec.meta["skipped"])
+    assert any(f"{LAMP}/texture.png" in s for s in rec.meta["skipped"])
+    assert not any(s.name.endswith(("/seat", "/back")) for s in rec.shapes)
+    with pytest.raises(SceneError, match="texture.png"):
+        load_front_house(d["front"] / "good.json", _section(d))
+
+
+def test_missing_category_and_mesh_texture_are_reported(tmp_path: Path) -> None:
+    d = write_front_dataset(tmp_path)
+    info = [e for e in json.loads((d["future"] / "model_info.json").read_text()) if e["model_id"] != "pendant-0003"]
+    (d["future"] / "model_info.json").write_text(json.dumps(info))
+    house = d["front"] / f"{HOUSE_UID}.json"
+    with pytest.raises(SceneError, match="no category for model pendant-0003") as err:
+        load_front_house(house, _section(d))
+    assert str(d["future"] / "model_info.json") in str(err.value)
+    with pytest.raises(SceneError, match="3D-FRONT texture of material mat-floor not found"):
+        load_front_house(house, _section(d, texture_path=str(tmp_path / "elsewhere")))
+    # Without a texture folder the meshes keep their colours, and the record says so.
+    write_front_dataset(tmp_path)
+    rec = load_front_house(house, _section(d, texture_path=""))
+    assert _by_label(rec, "floor")[0].material.base_color_texture is None
+    assert any("texture_path is empty" in n for n in rec.meta["notes"])
+
+
+def test_bad_house_files_name_the_file_and_key(tmp_path: Path) -> None:
+    d = write_front_dataset(tmp_path)
+    bad = house_json("bad")
+    bad["mesh"][0]["faces"] = bad["mesh"][0]["faces"][:-1]
+    path = d["front"] / "bad.json"
+    path.write_text(json.dumps(bad))
+    with pytest.raises(SceneError, match=r"bad\.json: mesh\[0\] \(uid m-floor-lr\): 'faces' holds 5 indices"):
+        load_front_house(path, _section(d))
+    path.write_text("{not json")
+    with pytest.raises(SceneError, match="invalid JSON"):
+        load_front_house(path, _section(d))
+    with pytest.raises(SceneError, match="future_path is empty"):
+        load_front_house(d["front"] / f"{HOUSE_UID}.json", {"future_path": ""})
+
+
+def test_sources_list_and_load_with_content_digests(tmp_path: Path) -> None:
+    d = _broken(tmp_path)
+    cfg = preset_config("smoke", {"scenes": {"source": "3dfront", "paths": [str(d["front"])],
+                                             "threedfront": _section(d)}}).scenes
+    refs = list_houses(cfg)
+    assert [r.house_id for r in refs] == ["broken", "good"] and all(r.source == "3dfront" for r in refs)
+    good = refs[1]
+    assert load_house(good, cfg).house_id == "good"
+    # Editing a model the house places changes its digest: the listed unit refuses the stale files.
+    png = (d["future"] / SOFA / "texture.png").read_bytes()
+    (d["future"] / SOFA / "texture.png").write_bytes(png + b"\0")
+    assert list_houses(cfg)[1].digest != good.digest
+    with pytest.raises(SceneError, match="changed since it was listed"):
+        load_house(good, cfg)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    cfg.paths = [str(empty)]
+    with pytest.raises(SceneError, match="holds no 3D-FRONT house files"):
+        list_houses(cfg)
