@@ -178,3 +178,17 @@ def test_sources_list_and_load_with_content_digests(tmp_path: Path) -> None:
     cfg.paths = [str(empty)]
     with pytest.raises(SceneError, match="holds no 3D-FRONT house files"):
         list_houses(cfg)
+
+
+def test_options_key_houses_through_their_digest_not_the_config_slice(dataset) -> None:
+    from svlight.pipeline.config import keyed_slice
+    from svlight.scenes.threedfront import FrontOptions, house_digest
+
+    house = dataset["front"] / f"{HOUSE_UID}.json"
+    base = house_digest(house, FrontOptions.of(_section(dataset)))[1]
+    assert house_digest(house, FrontOptions.of(_section(dataset, lamp_radiance=0.5)))[1] != base
+    assert house_digest(house, FrontOptions.of(_section(dataset, missing="skip")))[1] != base
+    assert house_digest(house, FrontOptions.of(_section(dataset, future_path=str(dataset["future"]) + "/")))[1] == base
+    # Procedural, mesh and XML builds keep their ingest keys: the section is not in the scenes slice.
+    cfg = preset_config("paper", {"scenes": {"threedfront": {"lamp_radiance": 0.5}}})
+    assert "threedfront" not in keyed_slice(cfg, ("scenes",))["scenes"]

@@ -51,12 +51,12 @@ class ThreedFrontConfig:
                                               "jid); its models' content is keyed, not the path")
     texture_path: str = opt("", key=False, doc="the 3D-FRONT-texture folder for floor / wall / ceiling textures; "
                                                "empty = those meshes keep their colours")
-    missing: str = opt("fail", choices=("fail", "skip"),
-                       doc="a missing model, texture or category: fail the house naming the file, or skip the "
+    missing: str = opt("fail", choices=("fail", "skip"), key=False,
+                       doc="keyed through each house's digest; a missing model, texture or category: fail the house naming the file, or skip the "
                            "object and record it (meta skipped / skipped_count); real 3D-FRONT needs skip for "
                            "its unpublished models")
-    lamp_radiance: float = opt(0.12, range=(1e-6, 1e3),
-                               doc="radiance of lamp shades / bulbs and LightBand meshes before the lights stage "
+    lamp_radiance: float = opt(0.12, range=(1e-6, 1e3), key=False,
+                               doc="keyed through each house's digest; radiance of lamp shades / bulbs and LightBand meshes before the lights stage "
                                    "(normalised like every foreign source; 0.12 = the procedural lights)")
 
 
@@ -73,7 +73,9 @@ class ScenesConfig:
                                         "default); not keyed: it decides whether a unit fails, not what it makes, "
                                         "so rerun refused units with --retry-failed")
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
-    threedfront: ThreedFrontConfig = field(default_factory=ThreedFrontConfig)
+    # Not keyed here: each 3D-FRONT house's digest (an ingest input) carries its keyed values, so the
+    # other sources' ingest keys stay what they were.
+    threedfront: ThreedFrontConfig = field(default_factory=ThreedFrontConfig, metadata={"key": False})
 
 
 @dataclass

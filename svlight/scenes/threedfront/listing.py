@@ -4,8 +4,9 @@
 ``*.json`` house files (``model_info.json`` and files inside the 3D-FUTURE folder left out).
 House id: the file's ``uid``, else its stem. The digest covers the house file, the loader
 version and, for every published model the house places, its category and the bytes of its
-``raw_model.obj`` and ``texture.png`` (or that they are absent), and the mesh textures it
-names: editing a model re-ingests the houses that use it. Models shared by many houses are
+``raw_model.obj`` and ``texture.png`` (or that they are absent), the mesh textures it names,
+and the ``missing`` policy and ``lamp_radiance`` (keyed here, not in the config slice, so other
+sources' ingest keys do not move): editing a model re-ingests the houses that use it. Models shared by many houses are
 hashed once per listing.
 """
 
@@ -20,7 +21,11 @@ from svlight.scenes.threedfront.catalogue import MODEL_INFO, Category, model_obj
 from svlight.scenes.threedfront.house_json import house_uid, parse_house, read_house_json
 from svlight.scenes.threedfront.loader import LOADER_VERSION, FrontOptions, mesh_texture_file
 
-_SALT = f"3dfront loader {LOADER_VERSION}"
+
+
+def _salt(opts: FrontOptions) -> str:
+    """The loader version and the options that change the record (the config keys them through the digest)."""
+    return f"3dfront loader {LOADER_VERSION}|missing={opts.missing}|lamp_radiance={opts.lamp_radiance!r}"
 
 
 def front_house_refs(paths: list[str], section: Any, cap: int = 0) -> list[tuple[str, str, str]]:
@@ -47,7 +52,7 @@ def house_digest(path: Path, opts: FrontOptions, categories: dict[str, Category]
     if not path.is_file():
         return path.stem, f"missing:{path}"
     cache = {} if cache is None else cache
-    h = hashlib.sha256(_SALT.encode())
+    h = hashlib.sha256(_salt(opts).encode())
     _update(h, path.read_bytes())
     try:
         data = read_house_json(path)
