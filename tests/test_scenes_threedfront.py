@@ -104,7 +104,8 @@ def test_round_trip_through_arrays(record: SceneRecord) -> None:
 
 
 def _broken(tmp: Path) -> dict[str, Path]:
-    return write_front_dataset(tmp, {"good": house_json("good"), "broken": house_json("broken", sofa_jid="no-such-sofa")})
+    return write_front_dataset(tmp, {"good": house_json("good"),
+                                     "broken": house_json("broken", sofa_jid="no-such-sofa")})
 
 
 def test_missing_model_fails_the_house_naming_the_file(tmp_path: Path) -> None:
@@ -192,3 +193,16 @@ def test_options_key_houses_through_their_digest_not_the_config_slice(dataset) -
     # Procedural, mesh and XML builds keep their ingest keys: the section is not in the scenes slice.
     cfg = preset_config("paper", {"scenes": {"threedfront": {"lamp_radiance": 0.5}}})
     assert "threedfront" not in keyed_slice(cfg, ("scenes",))["scenes"]
+
+
+def test_config_file_paths_are_relative_to_the_file(tmp_path: Path) -> None:
+    from svlight.pipeline.config import load_config
+
+    (tmp_path / "cfg.toml").write_text('[scenes]\nsource = "3dfront"\npaths = ["data/3D-FRONT"]\n'
+                                       '[scenes.threedfront]\nfuture_path = "data/3D-FUTURE-model"\nmissing = "skip"\n')
+    front = load_config(tmp_path / "cfg.toml").scenes.threedfront
+    assert front.future_path == str((tmp_path / "data" / "3D-FUTURE-model").resolve())
+    assert front.texture_path == "" and front.missing == "skip"
+    (tmp_path / "bad.toml").write_text('[scenes.threedfront]\nmissing = "ignore"\n')
+    with pytest.raises(Exception, match="scenes.threedfront.missing"):
+        load_config(tmp_path / "bad.toml")

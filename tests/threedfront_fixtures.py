@@ -168,7 +168,8 @@ def write_front_dataset(folder: Path, houses: dict[str, dict] | None = None) -> 
                           + _box(-0.2, 1.2, -0.2, 0.2, 1.6, 0.2)}, np.full((2, 2, 3), 60, np.uint8))
     # Pendant: a cord from the ceiling (origin) down to a named shade.
     _model(future, PENDANT, {"cord": _box(-0.01, -0.6, -0.01, 0.01, 0.0, 0.01),
-                             "lampshade": _box(-0.25, -0.9, -0.25, 0.25, -0.6, 0.25)}, np.full((2, 2, 3), 220, np.uint8))
+                             "lampshade": _box(-0.25, -0.9, -0.25, 0.25, -0.6, 0.25)},
+           np.full((2, 2, 3), 220, np.uint8))
     (future / "model_info.json").write_text(json.dumps([
         {"model_id": SOFA, "style": "Modern", "theme": None, "material": "Cloth",
          "super-category": "Sofa", "category": "Three-seat / Multi-seat Sofa"},

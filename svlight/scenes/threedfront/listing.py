@@ -40,7 +40,8 @@ def front_house_refs(paths: list[str], section: Any, cap: int = 0) -> list[tuple
     return [_ref(f, opts, categories, cache) for f in files]
 
 
-def _ref(path: Path, opts: FrontOptions, categories: dict[str, Category], cache: dict[str, str]) -> tuple[str, str, str]:
+def _ref(path: Path, opts: FrontOptions, categories: dict[str, Category],
+         cache: dict[str, str]) -> tuple[str, str, str]:
     house_id, digest = house_digest(path, opts, categories, cache)
     return house_id, str(path), digest
 
