@@ -206,3 +206,20 @@ def test_config_file_paths_are_relative_to_the_file(tmp_path: Path) -> None:
     (tmp_path / "bad.toml").write_text('[scenes.threedfront]\nmissing = "ignore"\n')
     with pytest.raises(Exception, match="scenes.threedfront.missing"):
         load_config(tmp_path / "bad.toml")
+
+
+def test_the_record_renders_straight_from_the_loader(record: SceneRecord) -> None:
+    """Its white-tinted 8-bit textures come from PIL read-only: the scene builder must still take them."""
+    pytest.importorskip("mitsuba")
+    from render_scenes import use_render_variant
+    from svlight.render.camera_render import render_camera
+    from svlight.render.variant import is_jit_variant
+
+    use_render_variant()
+    if not is_jit_variant():
+        pytest.skip("renders need a JIT variant")
+    assert not next(iter(record.textures.values())).pixels.flags.writeable
+    # From the living room's door side towards the sofa and the floor lamp.
+    pose = {"origin": [3.0, 1.4, 0.6], "target": [2.0, 0.6, 2.6], "up": [0.0, 1.0, 0.0], "fov_deg": 70.0}
+    rgb = render_camera(record, pose, width=16, height=12, spp=4, aov_spp=1)["rgb"]
+    assert np.isfinite(rgb).all() and float(np.median(rgb)) > 0

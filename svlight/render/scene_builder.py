@@ -77,7 +77,8 @@ def _bitmap_dict(texture: Texture, tint: tuple[float, float, float]) -> dict[str
     colour = px[:, :, :3] if px.shape[2] >= 3 else px[:, :, :1]  # alpha is not colour
     if px.dtype == np.uint8 and tint == (1.0, 1.0, 1.0):
         fmt = mi.Bitmap.PixelFormat.RGB if colour.shape[2] == 3 else mi.Bitmap.PixelFormat.Y
-        bitmap = mi.Bitmap(np.ascontiguousarray(colour), fmt)
+        # Writable too: mi.Bitmap refuses read-only arrays (PIL-decoded images are read-only).
+        bitmap = mi.Bitmap(np.require(colour, requirements=("C", "W")), fmt)
         bitmap.set_srgb_gamma(bool(texture.srgb))
         return {"type": "bitmap", "bitmap": bitmap, "raw": not texture.srgb}
     # A tinted or float texture: the product in linear space, which Mitsuba samples as it is.
