@@ -223,3 +223,14 @@ def test_the_record_renders_straight_from_the_loader(record: SceneRecord) -> Non
     pose = {"origin": [3.0, 1.4, 0.6], "target": [2.0, 0.6, 2.6], "up": [0.0, 1.0, 0.0], "fov_deg": 70.0}
     rgb = render_camera(record, pose, width=16, height=12, spp=4, aov_spp=1)["rgb"]
     assert np.isfinite(rgb).all() and float(np.median(rgb)) > 0
+
+
+def test_a_corrupt_model_texture_follows_the_policy(tmp_path: Path) -> None:
+    d = write_front_dataset(tmp_path)
+    (d["future"] / SOFA / "texture.png").write_bytes(b"not a png")
+    house = d["front"] / f"{HOUSE_UID}.json"
+    with pytest.raises(SceneError, match="unreadable texture image") as err:
+        load_front_house(house, _section(d))
+    assert str(d["future"] / SOFA / "texture.png") in str(err.value)
+    rec = load_front_house(house, _section(d, missing="skip"))
+    assert rec.meta["skipped_count"] == 2 and all("unreadable texture" in s for s in rec.meta["skipped"])

@@ -8,8 +8,8 @@ their Floor meshes across and up to their Ceiling meshes (their other meshes whe
 absent). A furniture entry the house marks ``valid: false`` (not published) is left out and
 counted (``meta["unpublished"]``).
 
-What is missing — a model folder, ``raw_model.obj``, ``texture.png``, a category, a mesh
-texture, a child whose ``ref`` resolves to nothing — fails the house with a one-line reason
+What is missing or unreadable — a model folder, ``raw_model.obj``, ``texture.png``, a category,
+a mesh texture, a child whose ``ref`` resolves to nothing — fails the house with a one-line reason
 naming the file (``missing = "fail"``), or with ``missing = "skip"`` drops the object (a mesh
 texture: keeps the mesh's colour) and records the reason in ``meta["skipped"]``.
 """
@@ -165,8 +165,11 @@ def _mesh_material(b: _Build, mesh: FrontMesh) -> Material:
         elif not file.is_file():
             b.missing(str(file), f"3D-FRONT texture of material {m.uid} not found")
         else:
-            texture = load_texture(file, b.textures).key
-            colour = (1.0, 1.0, 1.0)
+            try:
+                texture = load_texture(file, b.textures).key
+                colour = (1.0, 1.0, 1.0)
+            except SceneError as exc:
+                b.missing(*str(exc).split(": ", 1))
     return Material(kind="diffuse", base_color=colour, base_color_texture=texture, name=f"{mesh.type}:{m.uid}")
 
 
@@ -202,12 +205,12 @@ def _model(b: _Build, future: Path, jid: str) -> tuple[list[ModelPart], str | No
         parts = read_model(future, jid)
         if not tex_path.is_file():
             raise scene_error(str(tex_path), f"3D-FUTURE model texture not found (furniture jid {jid})")
+        key = load_texture(tex_path, b.textures).key
     except SceneError as exc:
         path, reason = str(exc).split(": ", 1)
         b.failed[jid] = (path, reason)
         b.missing(path, reason)
         return None
-    key = load_texture(tex_path, b.textures).key
     b.models[jid] = (parts, key)
     return b.models[jid]
 
