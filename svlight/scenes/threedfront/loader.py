@@ -70,6 +70,7 @@ class _Build:
     notes: set[str] = field(default_factory=set)
     models: dict[str, tuple[list[ModelPart], str | None]] = field(default_factory=dict)
     failed: dict[str, tuple[str, str]] = field(default_factory=dict)  # jid -> (file, reason)
+    mesh_textures: dict[str, str] = field(default_factory=dict)  # file -> texture key
     names: set[str] = field(default_factory=set)
 
     def missing(self, path: str, reason: str) -> None:
@@ -140,11 +141,11 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
 
 # -- meshes of the house file -------------------------------------------------------------
 def mesh_texture_file(texture_path: str, url: str) -> Path | None:
-    """``<texture_path>/<the URL's last folder>/texture.png`` (or .jpg), None without a folder or URL."""
-    parts = [p for p in url.replace("\\", "/").split("/") if p]
-    if not texture_path or len(parts) < 2:
+    """``<texture_path>/<the URL's last folder>/texture.png`` (or .jpg); None when ``texture_path`` is empty."""
+    if not texture_path:
         return None
-    folder = Path(texture_path) / parts[-2]
+    parts = [p for p in url.replace("\\", "/").split("/") if p]
+    folder = Path(texture_path) / (parts[-2] if len(parts) >= 2 else (parts[0] if parts else "_"))
     for name in TEXTURE_NAMES:
         if (folder / name).is_file():
             return folder / name
@@ -166,8 +167,9 @@ def _mesh_material(b: _Build, mesh: FrontMesh) -> Material:
             b.missing(str(file), f"3D-FRONT texture of material {m.uid} not found")
         else:
             try:
-                texture = load_texture(file, b.textures).key
-                colour = (1.0, 1.0, 1.0)
+                if str(file) not in b.mesh_textures:  # floors and walls share a few textures: decode once
+                    b.mesh_textures[str(file)] = load_texture(file, b.textures).key
+                texture, colour = b.mesh_textures[str(file)], (1.0, 1.0, 1.0)
             except SceneError as exc:
                 b.missing(*str(exc).split(": ", 1))
     return Material(kind="diffuse", base_color=colour, base_color_texture=texture, name=f"{mesh.type}:{m.uid}")
