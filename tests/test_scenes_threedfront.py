@@ -234,3 +234,20 @@ def test_a_corrupt_model_texture_follows_the_policy(tmp_path: Path) -> None:
     assert str(d["future"] / SOFA / "texture.png") in str(err.value)
     rec = load_front_house(house, _section(d, missing="skip"))
     assert rec.meta["skipped_count"] == 2 and all("unreadable texture" in s for s in rec.meta["skipped"])
+
+
+def test_house_file_categories_stand_in_for_model_info(tmp_path: Path) -> None:
+    from svlight.scenes.threedfront.house_json import parse_house
+
+    data = house_json()
+    data["furniture"][0]["category"] = "Three-seat / Multi-seat Sofa"
+    data["furniture"][1]["title"] = "floor lamp/Nordic brass 1.6 m"
+    path = tmp_path / "h.json"
+    path.write_text(json.dumps(data))
+    f = parse_house(path).furniture
+    assert f["f-sofa"].category == "Three-seat / Multi-seat Sofa" and f["f-lamp"].category == "floor lamp"
+    d = write_front_dataset(tmp_path / "d", {"h": data})
+    (d["future"] / "model_info.json").unlink()  # without it the house file's own words decide
+    rec = load_front_house(d["front"] / "h.json", _section(d, missing="skip"))
+    assert [m["category"] for m in rec.meta["lamps"]] == ["floor lamp"]
+    assert rec.meta["skipped_count"] == 1 and "no category for model pendant-0003" in rec.meta["skipped"][0]

@@ -2,8 +2,8 @@
 
 What is read (the published schema, as the 3D-FRONT toolbox, BlenderProc and ATISS read it):
 - ``uid``: the house id (else the file stem);
-- ``furniture[]``: ``uid``, ``jid`` (the 3D-FUTURE model folder), optional ``category`` /
-  ``title`` and ``valid`` (false: the model was not published);
+- ``furniture[]``: ``uid``, ``jid`` (the 3D-FUTURE model folder), optional ``category``,
+  ``title`` (``<category>/<product name>``) and ``valid`` (false: the model was not published);
 - ``mesh[]``: ``uid``, ``type`` (Floor, Ceiling, WallInner, Window, Door, ...), ``material``
   (a material uid), flat ``xyz``, ``normal``, ``uv`` and ``faces`` (triangles);
 - ``material[]``: ``uid``, ``color`` (RGBA, 0-255, sRGB), ``texture`` (a URL whose last folder
@@ -105,8 +105,10 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
     furniture = {}
     for i, f in enumerate(_list(data, "furniture", where)):
         uid, jid = _str(f, "uid", f"furniture[{i}]", where), _str(f, "jid", f"furniture[{i}]", where)
-        cat = f.get("category") or f.get("title")
-        cat = str(cat).split("/")[0].strip() if isinstance(cat, str) and cat.strip() else None
+        cat, title = f.get("category"), f.get("title")
+        if not (isinstance(cat, str) and cat.strip()):  # a title reads "<category>/<product name>"
+            cat = title.split("/")[0] if isinstance(title, str) else None
+        cat = cat.strip() if isinstance(cat, str) and cat.strip() else None
         furniture[uid] = FrontFurniture(uid, jid, cat, bool(f.get("valid", True)))
     meshes = {}
     for i, m in enumerate(_list(data, "mesh", where)):
