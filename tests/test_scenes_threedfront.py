@@ -49,6 +49,20 @@ def test_quaternions_are_x_y_z_w_as_scipy_reads_them() -> None:
     assert np.allclose(out, [[1.0, 2.0, 1.0]])
 
 
+def test_normals_stay_perpendicular_under_non_uniform_scale() -> None:
+    from svlight.scenes.threedfront.transform import place_normals
+
+    # A 45-degree slope in x-y with its normal; squash x by 3 and turn 30 degrees about +Y.
+    tri = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    n = np.array([[1.0, -1.0, 0.0]]) / np.sqrt(2)
+    pos, scale = np.array([0.5, 0, 0]), np.array([3.0, 1, 1])
+    rot = np.array([0, np.sin(np.pi / 12), 0, np.cos(np.pi / 12)])
+    w = place_points(tri, pos, rot, scale)
+    m = place_normals(n, rot, scale)[0]
+    assert np.isclose(np.linalg.norm(m), 1.0)
+    assert np.allclose([(w[1] - w[0]) @ m, (w[2] - w[0]) @ m], 0.0, atol=1e-12)
+
+
 def test_labels_rooms_window_and_door(record: SceneRecord) -> None:
     assert record.house_id == HOUSE_UID and record.source == "3dfront"
     assert [r.name for r in record.rooms] == ["LivingRoom-101", "Bedroom-102"]
