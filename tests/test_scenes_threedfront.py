@@ -193,6 +193,10 @@ def test_sources_list_and_load_with_content_digests(tmp_path: Path) -> None:
     cfg.paths = [str(empty)]
     with pytest.raises(SceneError, match="holds no 3D-FRONT house files"):
         list_houses(cfg)
+    cfg.paths = [str(d["front"])]
+    cfg.threedfront.future_path = str(tmp_path / "nowhere")
+    with pytest.raises(SceneError, match="future_path: .*nowhere is not a folder"):
+        list_houses(cfg)
 
 
 def test_options_key_houses_through_their_digest_not_the_config_slice(dataset) -> None:

@@ -73,7 +73,7 @@ def list_houses(cfg: Any) -> list[HouseRef]:
         raise SceneError(f"scenes.paths is empty: scenes.source = {source!r} needs files or folders to read")
     cap = int(getattr(cfg, "max_files", 0) or 0)
     if source == "3dfront":
-        return [HouseRef(i, source, loc, d) for i, loc, d in front_house_refs(paths, cfg.threedfront, cap)]
+        return [HouseRef(i, source, loc, d) for i, loc, d in front_house_refs(paths, getattr(cfg, "threedfront", {}), cap)]
     files = _scan(paths, source)
     if cap > 0:
         files = files[:cap]

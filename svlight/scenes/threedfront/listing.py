@@ -31,11 +31,16 @@ def _salt(opts: FrontOptions) -> str:
 def front_house_refs(paths: list[str], section: Any, cap: int = 0) -> list[tuple[str, str, str]]:
     """``(house_id, location, digest)`` of every house file the paths name, sorted; SceneError if none."""
     opts = FrontOptions.of(section)
-    future = Path(opts.future_path) if opts.future_path else None
+    # Every house needs the models: without them the build stops before it starts.
+    if not opts.future_path:
+        raise SceneError("scenes.threedfront.future_path is empty: point it at the 3D-FUTURE-model folder")
+    future = Path(opts.future_path)
+    if not future.is_dir():
+        raise SceneError(f"scenes.threedfront.future_path: {future} is not a folder (the 3D-FUTURE-model download)")
     files = _scan(paths, future)
     if cap > 0:
         files = files[:cap]
-    categories = read_model_info(future) if future is not None and future.is_dir() else {}
+    categories = read_model_info(future)
     cache: dict[str, str] = {}
     return [_ref(f, opts, categories, cache) for f in files]
 
@@ -90,14 +95,14 @@ def _update(h: Any, data: bytes) -> None:
     h.update(data)
 
 
-def _scan(paths: list[str], future: Path | None) -> list[Path]:
+def _scan(paths: list[str], future: Path) -> list[Path]:
     found: list[Path] = []
-    skip_root = future.resolve() if future is not None and future.is_dir() else None
+    skip_root = future.resolve()
     for p in map(Path, paths):
         if p.is_dir():
             in_folder = []
             for d in [p, *sorted(x for x in p.iterdir() if x.is_dir() and not x.name.startswith("."))]:
-                if skip_root is not None and (d.resolve() == skip_root or skip_root in d.resolve().parents):
+                if d.resolve() == skip_root or skip_root in d.resolve().parents:
                     continue
                 in_folder += sorted(f for f in d.iterdir() if _is_house_file(f))
             if not in_folder:
