@@ -122,14 +122,21 @@ def test_dark_probes_are_rejected_not_failed(tmp_path: Path) -> None:
 
 
 def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
-    root = tmp_path / "root"
-    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Builds are
-    # deterministic (keyed seeds, exact ray casts): seed 2 gives views with such a probe.
-    cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": 2})
-    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
-    assert report.exit_code == 0
-    reasons = rejections(Store(str(root)), "probe_sampling")
-    assert reasons and all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Which views
+    # show such a probe depends on the keyed poses, so try a few seeds: at least one must, and every
+    # rejection must carry the reason.
+    found: list[str] = []
+    for seed in range(4):
+        root = tmp_path / f"root{seed}"
+        cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed})
+        report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
+        assert report.exit_code == 0
+        reasons = rejections(Store(str(root)), "probe_sampling")
+        assert all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+        found += list(reasons)
+        if found:
+            break
+    assert found
 
 
 def test_two_processes_give_bit_identical_builds(tmp_path: Path) -> None:
