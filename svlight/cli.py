@@ -1,39 +1,148 @@
-"""The command line (typer): the only place that parses argv."""
+"""The command line (typer): the only place that parses argv.
+
+Every user error (a bad option value, a missing file or folder, a bad config, checkpoint or weights
+file) ends in one ``error:`` line on stderr and exit status 2, never a traceback.
+"""
 
 from __future__ import annotations
 
 import json
 import sys
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional, Sequence
 
 import typer
-from rich.console import Console
+from rich.console import Console, ConsoleDimensions
 from rich.markup import escape
 from rich.table import Table
+from typer._click.exceptions import NoArgsIsHelpError  # typer vendors click; its exceptions live here
+from typer.core import TyperGroup
 
-from svlight.pipeline.config import ConfigError, load_config, preset_config
+from svlight import __version__
+from svlight.pipeline.config import ConfigError, config_from_dict, load_config, preset_config
+from svlight.pipeline.cluster import KINDS as CLUSTER_KINDS
+from svlight.pipeline.cluster import ClusterError
 from svlight.pipeline.config_schema import Config
+from svlight.pipeline.dag import DagError
 from svlight.pipeline.runner import BuildError, BuildOptions, BuildReport, run_build
 from svlight.pipeline.store import Store
 from svlight.scenes.record import SceneError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="svlight: spatially-varying indoor lighting datasets (Garon et al. 2019).")
-err = Console(stderr=True)
-out = Console()
+# Into a pipe or a file rich would wrap at 80 columns, splitting log lines and Markdown tables.
+UNWRAPPED_WIDTH = 10_000
 
-WorkersOpt = typer.Option(None, "--workers", help="worker processes (0 = run in this process)")
+
+class _Console(Console):
+    """A console that wraps at the terminal's width, and not at all when writing to a pipe or file."""
+
+    @property
+    def size(self) -> ConsoleDimensions:
+        size = Console.size.fget(self)
+        return size if self.is_terminal else ConsoleDimensions(UNWRAPPED_WIDTH, size.height)
+
+    @size.setter
+    def size(self, new_size: tuple[int, int]) -> None:
+        Console.size.fset(self, new_size)
+
+
+class _OneLineErrors(TyperGroup):
+    """Usage errors (bad option values, missing arguments) as one ``error:`` line, exit status 2."""
+
+    def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
+             complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except typer.TyperException as exc:  # click's usage errors, as vendored by typer
+            ctx = getattr(exc, "ctx", None)
+            hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+            message = " ".join(exc.format_message().split())  # one line, whatever the validator wrote
+            typer.echo(f"error: {message}{hint}", err=True)
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            typer.echo("aborted", err=True)
+            sys.exit(1)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+# The default registry's stages in DAG order, for help texts (importing the stage modules to list them
+# costs ~0.7 s per command); tests/test_cli.py checks it against the registry, which validates --only/--until.
+STAGE_NAMES = ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes",
+               "filter", "sh_fit", "split")
+
+
+def _stage_name(value: str) -> str:
+    from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
+
+    names = [s.name for s in load_stages(DEFAULT_REGISTRY)]
+    if value not in names:
+        raise typer.BadParameter(f"unknown stage {value!r} (stages: {', '.join(names)})")
+    return value
+
+
+def _one_of(choices: Sequence[str]):
+    """A typer parser accepting exactly ``choices`` (a bad value is a one-line usage error)."""
+
+    def parse(value: str) -> str:
+        if value not in choices:
+            raise typer.BadParameter(f"{value!r} is not one of {', '.join(choices)}")
+        return value
+
+    return parse
+
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, cls=_OneLineErrors, rich_markup_mode="markdown",
+                  help="svlight: spatially-varying indoor lighting datasets (Garon et al. 2019).")
+err = _Console(stderr=True)
+out = _Console()
+
+WorkersOpt = typer.Option(None, "--workers", min=0, help="worker processes (0 = run in this process)")
 SchedulerOpt = typer.Option(None, "--scheduler", help="address of a running dask scheduler to join")
-ClusterOpt = typer.Option(None, "--cluster", help="local | threads | sync | slurm | pbs (overrides [cluster].kind)")
-OnlyOpt = typer.Option(None, "--only", help="run just this stage (its inputs must be built)")
-UntilOpt = typer.Option(None, "--until", help="run the stages up to and including this one")
+ClusterOpt = typer.Option(None, "--cluster", parser=_one_of(CLUSTER_KINDS), metavar="KIND",
+                          help=f"{' | '.join(CLUSTER_KINDS)} (overrides the config's [cluster] kind)")
+_STAGES_HELP = f"(stages: {', '.join(STAGE_NAMES)})"
+OnlyOpt = typer.Option(None, "--only", parser=_stage_name, metavar="STAGE",
+                       help=f"run just this stage; its inputs must be built {_STAGES_HELP}")
+UntilOpt = typer.Option(None, "--until", parser=_stage_name, metavar="STAGE",
+                        help=f"run the stages up to and including this one {_STAGES_HELP}")
 RetryOpt = typer.Option(False, "--retry-failed", help="re-run units recorded as failed")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"svlight {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="print the version and exit")) -> None:
+    """svlight: spatially-varying indoor lighting datasets (Garon et al. 2019)."""
+
+
+def _log(message: str) -> None:
+    """A library's log line on stderr, printed as written (no markup, no highlighting)."""
+    err.print(message, markup=False, highlight=False, soft_wrap=True)
 
 
 def _fail(message: str, code: int = 2) -> None:
     err.print(f"[red]error:[/red] {escape(message)}", highlight=False, soft_wrap=True)
     raise typer.Exit(code)
+
+
+def _need_root(root: str) -> None:
+    """A local build root must exist (fsspec URLs are checked by the commands that read them)."""
+    if "://" not in root and not Path(root).is_dir():
+        _fail(f"{root}: folder not found")
+
+
+def _need_path(path: str, what: str) -> None:
+    if "://" not in path and not Path(path).exists():
+        _fail(f"{path}: {what} not found")
 
 
 def _print_summary(report: BuildReport) -> None:
@@ -57,7 +166,7 @@ def _build(config: Config, out_root: str, only, until, workers, scheduler, clust
                         scheduler=scheduler, cluster=cluster)
     try:
         report = run_build(config, out_root, opts, console=err)
-    except (BuildError, ConfigError, SceneError) as exc:
+    except (BuildError, ConfigError, SceneError, DagError, ClusterError) as exc:
         _fail(str(exc))
     _print_summary(report)
     raise typer.Exit(report.exit_code)
@@ -106,6 +215,7 @@ def status(root: str = typer.Argument(..., help="build root"),
     """Per stage: ok / rejected / failed / pending units, read from manifests and plans only."""
     from svlight.data_manifests.query import build_status, failures, rejections
 
+    _need_root(root)
     store = Store(root)
     stages = build_status(store)
     if not stages:
@@ -140,6 +250,7 @@ def verify(root: str = typer.Argument(..., help="build root")) -> None:
     """Check every row's data and checksums, find orphans, print the build's content digest."""
     from svlight.pipeline.verify import verify as run_verify
 
+    _need_root(root)
     report = run_verify(Store(root))
     for p in report.problems[:50]:
         err.print(f"[red]problem[/red] {escape(p)}", highlight=False, soft_wrap=True)
@@ -159,6 +270,7 @@ def gc(root: str = typer.Argument(..., help="build root"),
     """Remove data without a manifest row (killed units, temp files); optionally stale units."""
     from svlight.pipeline.gc import gc as run_gc
 
+    _need_root(root)
     report = run_gc(Store(root), stale=stale, dry_run=dry_run)
     for r in report.removed:
         out.print(("would remove " if dry_run else "removed ") + r, highlight=False, markup=False)
@@ -171,6 +283,7 @@ def compact(root: str = typer.Argument(..., help="build root")) -> None:
     from svlight.data_manifests.io import compact as run_compact
     from svlight.data_manifests.io import stage_names_on_disk
 
+    _need_root(root)
     store = Store(root)
     for stage in stage_names_on_disk(store):
         n = run_compact(store, stage)
@@ -184,6 +297,7 @@ def report(root: str = typer.Argument(..., help="build root"),
     """Write the visual QA report of a build: contact sheets, histograms and tables in one HTML page."""
     from svlight.report import ReportError, write_report
 
+    _need_root(root)
     try:
         path = write_report(root, str(out_dir), max_images=images)
     except ReportError as exc:
@@ -198,6 +312,7 @@ def preview(root: str = typer.Argument(..., help="build root"),
     """One PNG of one probe: its cubemap cross, SH reconstruction, depth, and the image with it marked."""
     from svlight.report import ReportError, write_probe_preview
 
+    _need_root(root)
     try:
         path = write_probe_preview(root, probe, str(out_png or f"{probe}.png"))
     except ReportError as exc:
@@ -213,27 +328,73 @@ def _train_config(config: Optional[Path]) -> Config:
         raise  # unreachable: _fail exits
 
 
+DeviceOpt = typer.Option("auto", "--device", parser=_one_of(("auto", "cpu", "cuda")), metavar="DEVICE",
+                         help="auto | cpu | cuda (auto: CUDA when present, else the CPU)")
+JsonOpt = typer.Option(False, "--json", help="print the full result as JSON instead of a summary")
+
+
+def _resumed_train_config(run_dir: str, given: Optional[Path], fresh: bool) -> tuple[Any, Optional[dict]]:
+    """The [train] settings to use: the run's own when it is resumed without --config, else the given ones.
+
+    A resumption with a --config whose settings differ is refused by the training loop, naming the keys.
+    """
+    from svlight.train.checkpoint import last_checkpoint
+    from svlight.train.loop import CONFIG_NAME, RunConfigError, stored_run_config
+
+    stored = None
+    if not fresh and last_checkpoint(run_dir).is_file():
+        try:
+            stored = stored_run_config(run_dir)
+        except RunConfigError as exc:
+            _fail(str(exc))
+    if stored is None or given is not None:
+        return _train_config(given).train, stored
+    try:
+        return config_from_dict({"train": stored["train"]}).train, stored
+    except ConfigError as exc:
+        _fail(f"{Path(run_dir) / CONFIG_NAME}: {exc}")
+        raise  # unreachable: _fail exits
+
+
 @app.command()
 def train(dataset: str = typer.Argument(..., help="a build root or a dataset folder"),
-          run_dir: str = typer.Option(..., "--out", help="run folder: checkpoints, metrics log"),
-          config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [train] section is used"),
+          run_dir: str = typer.Option(..., "--out", help="run folder: checkpoints, metrics log, config.json"),
+          config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [train] section is used "
+                                                "(a resumed run keeps its own: config.json in the run folder)"),
           pretrained: Optional[str] = typer.Option(None, "--pretrained", help="torchvision densenet121 state dict"),
           real: Optional[str] = typer.Option(None, "--real", help="folder of real unlabeled images (DA loss)"),
-          max_steps: Optional[int] = typer.Option(None, "--max-steps", help="stop after this many steps"),
-          device: str = typer.Option("auto", "--device", help="auto | cpu | cuda"),
-          fresh: bool = typer.Option(False, "--fresh", help="ignore an existing checkpoint in the run folder")) -> None:
-    """Train the paper's network on a dataset (resumes from the run folder's checkpoint)."""
+          max_steps: Optional[int] = typer.Option(None, "--max-steps", min=0, help="stop after this many steps"),
+          device: str = DeviceOpt,
+          fresh: bool = typer.Option(False, "--fresh", help="start over, ignoring the run folder's checkpoint"),
+          as_json: bool = JsonOpt) -> None:
+    """Train the paper's network on a dataset; re-running it resumes the run with the settings it started with."""
     from svlight.train.loop import train as run_train
 
-    cfg = _train_config(config).train
+    _need_path(dataset, "dataset")
+    if pretrained:
+        _need_path(pretrained, "weights file")
+    if real:
+        _need_path(real, "folder of real images")
+    cfg, stored = _resumed_train_config(run_dir, config, fresh)
+    if stored is not None and config is None:
+        _log(f"resuming {run_dir} with its own settings ({run_dir}/config.json)")
+        if real is None:
+            real = stored.get("real_dir") or None
     if max_steps is not None:
         cfg.max_steps = max_steps
     try:
         metrics = run_train(dataset, run_dir, cfg, pretrained=pretrained, real_dir=real, resume=not fresh,
-                            device=device, log=err.print)
+                            device=device, log=_log)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
-    out.print_json(json.dumps(metrics, default=float))
+    if as_json:
+        out.print_json(json.dumps(metrics, default=float))
+        return
+    val = metrics.get("val") or {}
+    loss = f"train loss {metrics['train'].get('total', float('nan')):.4f}" if metrics.get("train") else "no step run"
+    out.print(f"{metrics['steps']} steps (epoch {metrics['epoch']}, batch {metrics['batch']}): {loss}"
+              + (f", val loss {val['total']:.4f}" if "total" in val else ", no val split")
+              + f"; checkpoint {metrics['checkpoint']}", highlight=False, markup=False)
 
 
 @app.command()
@@ -242,19 +403,23 @@ def evaluate(run_dir: str = typer.Argument(..., help="a training run folder"),
              out_dir: Optional[str] = typer.Option(None, "--out", help="results folder (default RUN/eval)"),
              config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [evaluate] section is used"),
              real: Optional[str] = typer.Option(None, "--real", help="folder of real photographs with probes"),
-             device: str = typer.Option("auto", "--device", help="auto | cpu | cuda")) -> None:
+             device: str = DeviceOpt) -> None:
     """The paper's metrics for the model and the baselines; Markdown/JSON tables and plots."""
     from svlight.evaluate.run import evaluate as run_evaluate
 
+    _need_path(run_dir, "run folder")
+    _need_path(dataset, "dataset")
+    if real:
+        _need_path(real, "folder of real photographs")
     cfg = _train_config(config).evaluate
     target = out_dir or str(Path(run_dir) / "eval")
     try:
-        results = run_evaluate(run_dir, dataset, target, cfg, real_dir=real, device=device, log=err.print)
+        results = run_evaluate(run_dir, dataset, target, cfg, real_dir=real, device=device, log=_log)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
-    out.print(f"results written to {target}", highlight=False)
+    out.print(f"results written to {target}", highlight=False, markup=False)
     if isinstance(results, dict) and "markdown" in results:
-        out.print(results["markdown"], highlight=False)
+        out.print(results["markdown"], highlight=False, markup=False)
 
 
 @app.command()
@@ -262,19 +427,33 @@ def predict(checkpoint: str = typer.Argument(..., help="a checkpoint file or run
             image: str = typer.Argument(..., help="EXR/HDR or PNG/JPG image"),
             at: str = typer.Option(..., "--at", help="pixel U,V (from the top-left)"),
             out_png: str = typer.Option("prediction.png", "--out", help="PNG: image with the point + relit sphere"),
-            device: str = typer.Option("auto", "--device")) -> None:
-    """Predict the lighting at one pixel: print its SH and write a relit-sphere PNG."""
+            device: str = DeviceOpt, as_json: bool = JsonOpt) -> None:
+    """Predict the lighting at one pixel: a one-line summary (or all 36x3 SH with --json) and a relit-sphere PNG."""
+    import numpy as np
+
+    from svlight.sh.direction import dominant_direction
     from svlight.train.predict import predict as run_predict
 
     try:
         u, v = (int(x) for x in at.split(","))
     except ValueError:
         _fail(f"--at must be U,V in pixels, got {at!r}")
+    _need_path(checkpoint, "checkpoint or run folder")
+    _need_path(image, "image")
     try:
         sh = run_predict(checkpoint, image, u, v, out_png, device=device)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
-    out.print_json(json.dumps({"light_sh": [[float(c) for c in row] for row in sh], "png": out_png}))
+    if as_json:
+        out.print_json(json.dumps({"light_sh": [[float(c) for c in row] for row in sh], "png": out_png}))
+        return
+    # The mean radiance over the sphere is c00 * Y00, Y00 = 1 / (2 sqrt(pi)).
+    mean = np.asarray(sh[0], np.float64) / (2.0 * np.sqrt(np.pi))
+    d = dominant_direction(np.asarray(sh))
+    out.print(f"{image} at ({u}, {v}): mean radiance RGB ({mean[0]:.4g}, {mean[1]:.4g}, {mean[2]:.4g}), "
+              f"dominant light direction ({d[0]:+.2f}, {d[1]:+.2f}, {d[2]:+.2f}) in the camera frame "
+              f"(x right, y up, z backward); {sh.shape[0]} SH coefficients per channel (--json prints them); "
+              f"picture {out_png}", highlight=False, markup=False)
 
 
 def main() -> None:  # pragma: no cover - console entry

@@ -14,6 +14,17 @@ from svlight.pipeline.config_schema import ClusterConfig
 from svlight.pipeline.executors import DaskExecutor, Executor, SyncExecutor
 
 
+KINDS = ("local", "threads", "sync", "scheduler", "slurm", "pbs")
+JOBQUEUE_KINDS = ("slurm", "pbs")
+# The embedded scheduler's dashboard: any free port on this machine, so a second build (or any
+# other dask) already holding 8787 causes no "port in use" warning, and nothing listens outside.
+LOCAL_DASHBOARD = "127.0.0.1:0"
+
+
+class ClusterError(ValueError):
+    """A cluster that cannot be opened as asked (unknown kind, negative worker count)."""
+
+
 @dataclass(frozen=True)
 class ClusterChoice:
     kind: str  # local | threads | sync | scheduler | slurm | pbs
@@ -32,6 +43,10 @@ def resolve_choice(cfg: ClusterConfig, *, workers: int | None = None, scheduler:
                    kind: str | None = None, in_memory_root: bool = False) -> ClusterChoice:
     """Command-line options win over the [cluster] section; in-memory roots stay in-process."""
     k = kind or cfg.kind
+    if k not in KINDS:
+        raise ClusterError(f"unknown cluster kind {k!r} (choose one of {', '.join(KINDS)})")
+    if workers is not None and workers < 0:
+        raise ClusterError(f"workers = {workers}: must be 0 (run in this process) or more")
     addr = scheduler if scheduler is not None else cfg.scheduler
     if addr:
         k = "scheduler"
@@ -47,6 +62,8 @@ def resolve_choice(cfg: ClusterConfig, *, workers: int | None = None, scheduler:
 
 def jobqueue_cluster(cfg: ClusterConfig, kind: str) -> Any:
     """A dask-jobqueue cluster object for SLURM or PBS (jobs are started by ``scale``)."""
+    if kind not in JOBQUEUE_KINDS:
+        raise ClusterError(f"unknown job-queue cluster kind {kind!r} (choose one of {', '.join(JOBQUEUE_KINDS)})")
     import dask_jobqueue
 
     cls = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[kind]
@@ -58,6 +75,8 @@ def jobqueue_cluster(cfg: ClusterConfig, kind: str) -> Any:
         python=cfg.python or sys.executable,
         job_extra_directives=list(cfg.job_extra),
         worker_extra_args=["--nthreads", "1"],
+        # Its scheduler runs here, beside other dask processes: any free port, no 8787 warning.
+        scheduler_options={"dashboard_address": ":0"},
     )
     if cfg.queue:
         kwargs["queue"] = cfg.queue
@@ -84,7 +103,7 @@ def open_executor(cfg: ClusterConfig, choice: ClusterChoice) -> Iterator[tuple[E
         if choice.kind in ("local", "threads"):
             processes = choice.kind == "local"
             cluster = LocalCluster(n_workers=choice.workers, threads_per_worker=1, processes=processes,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   dashboard_address=LOCAL_DASHBOARD, silence_logs=logging.ERROR)
             threads = max(1, machine_cores() // choice.workers)
             with cluster, Client(cluster) as client:
                 yield DaskExecutor(client, choice.workers, cfg.max_in_flight), threads

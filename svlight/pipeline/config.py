@@ -29,6 +29,15 @@ def _check_number(path: str, value: Any, rng: tuple[float, float] | None) -> Non
         raise ConfigError(f"config key '{path}' = {value!r} is out of range: allowed {rng[0]} .. {rng[1]}")
 
 
+def _check_choice(path: str, value: Any, choices: tuple | None) -> None:
+    """Numbers and tuples with ``choices`` (e.g. sizes a network fixes) must be one of them."""
+    if choices and value not in choices:
+        shown = ", ".join(repr(list(c)) if isinstance(c, tuple) else repr(c) for c in choices)
+        got = list(value) if isinstance(value, tuple) else value
+        raise ConfigError(f"config key '{path}' = {got!r} is not allowed: the only value is {shown}"
+                          if len(choices) == 1 else f"config key '{path}' = {got!r} is not allowed: choose one of {shown}")
+
+
 def _coerce(path: str, value: Any, typ: Any, meta: dict[str, Any]) -> Any:
     """Check ``value`` against a field's type and metadata; return it in canonical form."""
     origin = typing.get_origin(typ)
@@ -41,6 +50,7 @@ def _coerce(path: str, value: Any, typ: Any, meta: dict[str, Any]) -> Any:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(f"config key '{path}' must be an integer, got {value!r}")
         _check_number(path, value, rng)
+        _check_choice(path, value, choices)
         return value
     if typ is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -57,7 +67,9 @@ def _coerce(path: str, value: Any, typ: Any, meta: dict[str, Any]) -> Any:
         args = typing.get_args(typ)
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise ConfigError(f"config key '{path}' must be a list of {len(args)} values, got {value!r}")
-        out = tuple(_coerce(f"{path}[{i}]", v, a, meta) for i, (v, a) in enumerate(zip(value, args)))
+        element_meta = {**meta, "choices": None}  # choices name whole tuples
+        out = tuple(_coerce(f"{path}[{i}]", v, a, element_meta) for i, (v, a) in enumerate(zip(value, args)))
+        _check_choice(path, out, choices)
         if len(out) == 2 and meta.get("ordered", True) and out[0] > out[1]:
             raise ConfigError(f"config key '{path}' = {list(out)!r}: the low end exceeds the high end")
         return out

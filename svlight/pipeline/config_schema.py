@@ -2,7 +2,7 @@
 
 Field metadata:
 - ``range``: inclusive (low, high) bounds for a number, or for both ends of a (low, high) pair;
-- ``choices``: the allowed strings;
+- ``choices``: the allowed values (strings, or numbers and tuples a network fixes);
 - ``ordered=False``: a pair that is not a (low, high) range (e.g. width x height);
 - ``key=False``: left out of unit keys (e.g. input paths, whose content digests are keyed instead).
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 
-def opt(default: Any, *, range: tuple[float, float] | None = None, choices: tuple[str, ...] | None = None,
+def opt(default: Any, *, range: tuple[float, float] | None = None, choices: tuple[Any, ...] | None = None,
         key: bool = True, ordered: bool = True, doc: str = "") -> Any:
     """A config field with validation metadata (``ordered``: a (low, high) pair must have low ≤ high)."""
     meta = {"range": range, "choices": choices, "key": key, "ordered": ordered, "doc": doc}
@@ -144,9 +144,13 @@ class SplitConfig:
 
 @dataclass
 class TrainConfig:
-    image_size: tuple[int, int] = opt((341, 256), range=(16, 4096), ordered=False, doc="global path input, width x height")
-    patch_size: int = opt(150, range=(16, 1024))
-    mask_size: tuple[int, int] = opt((16, 21), range=(1, 256), ordered=False, doc="coordinate mask rows x cols")
+    # The network's input sizes are fixed (paper §4.1; svlight.train.model): one allowed value each,
+    # refused when the config is read rather than by the model mid-run.
+    image_size: tuple[int, int] = opt((341, 256), choices=((341, 256),), ordered=False,
+                                      doc="global path input, width x height (fixed by the network)")
+    patch_size: int = opt(150, choices=(150,), doc="local patch side, pixels (fixed by the network)")
+    mask_size: tuple[int, int] = opt((16, 21), choices=((16, 21),), ordered=False,
+                                     doc="coordinate mask rows x cols (fixed by the network)")
     batch_size: int = opt(20, range=(1, 4096))
     lr: float = opt(1e-4, range=(0.0, 1.0))
     lr_late: float = opt(1e-5, range=(0.0, 1.0))

@@ -10,6 +10,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from svlight.pipeline.config import ConfigError
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import PANORAMAS_FIELDS
 
@@ -27,11 +28,20 @@ IMAGE_SUFFIXES = (".exr", ".hdr", ".pic", ".rgbe", ".png", ".jpg", ".jpeg", ".ti
 
 
 def user_files(hdri_dir: str, exclude: list[str]) -> list[str]:
-    """Image files of the configured folder, minus the ``exclude`` globs."""
-    if not hdri_dir or not os.path.isdir(hdri_dir):
+    """Image files of the configured folder, minus the ``exclude`` globs; none when ``hdri_dir`` is empty.
+
+    A folder that is set but missing, or holds no image file, is a config error: silently building a
+    sunsky-only pool from a typo'd path is the failure this refuses.
+    """
+    if not hdri_dir:
         return []
+    if not os.path.isdir(hdri_dir):
+        raise ConfigError(f"config key 'panoramas.hdri_dir' = {hdri_dir!r}: folder not found")
     names = sorted(n for n in os.listdir(hdri_dir) if not n.startswith(".")
                    and n.lower().endswith(IMAGE_SUFFIXES) and os.path.isfile(os.path.join(hdri_dir, n)))
+    if not names:
+        raise ConfigError(f"config key 'panoramas.hdri_dir' = {hdri_dir!r}: no panorama files "
+                          f"({', '.join(IMAGE_SUFFIXES)}) in the folder")
     return [os.path.join(hdri_dir, n) for n in names if not any(fnmatch.fnmatch(n, pat) for pat in exclude)]
 
 

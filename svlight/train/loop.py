@@ -8,7 +8,10 @@ trains (its loss is logged) but the gradient reversal is set to 0, so it does no
 
 A run directory holds ``config.json``, ``metrics.csv`` + ``metrics.jsonl`` (``metrics_log``) and
 ``checkpoints/last.pt``, written every ``checkpoint_every`` steps, at every epoch end and at the end.
-``resume=True`` continues from it exactly (``checkpoint``). CPU by default, CUDA when present.
+``resume=True`` continues from it exactly (``checkpoint``), and only with the settings the run started
+with: ``config.json`` is the run's resolved config, and a resumption whose settings differ (outside
+``RESUMABLE_CHANGES``) is refused with the differing keys named (``RunConfigError``); callers that
+do not hold the run's config read it with ``stored_run_config``. CPU by default, CUDA when present.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.metadata
 import json
+import pickle
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
@@ -30,7 +34,7 @@ from svlight.train.inference import INPUT_KEYS
 from svlight.train.loader import AugmentRanges, ProbeBatches, make_loader
 from svlight.train.losses import DA_EPOCHS, total_loss
 from svlight.train.metrics_log import MetricsLog
-from svlight.train.model import SVLightNet
+from svlight.train.model import IMAGE_HW, MASK_HW, PATCH_HW, SVLightNet
 
 if TYPE_CHECKING:  # the config lives with the pipeline; this library only reads its fields
     from svlight.pipeline.config_schema import TrainConfig
@@ -38,6 +42,40 @@ if TYPE_CHECKING:  # the config lives with the pipeline; this library only reads
 CONFIG_NAME = "config.json"
 # Settings that may change between a run and its resumption without changing its results.
 RESUMABLE_CHANGES = {"max_steps", "loader_workers", "checkpoint_every", "val_max_batches", "threads"}
+
+
+class RunConfigError(ValueError):
+    """A run folder that cannot be resumed with the settings given; the message names the keys."""
+
+
+def check_model_shapes(cfg: TrainConfig) -> None:
+    """The network's input sizes are fixed (paper §4.1): refuse other values before anything starts."""
+    fixed = {"image_size": (IMAGE_HW[1], IMAGE_HW[0]), "patch_size": PATCH_HW[0], "mask_size": MASK_HW}
+    for key, want in fixed.items():
+        have = getattr(cfg, key)
+        if (tuple(have) if isinstance(want, tuple) else have) != want:
+            raise ValueError(f"train.{key} = {have!r}: the network's input is fixed at {want!r}")
+
+
+def stored_run_config(run_dir: str | Path) -> dict[str, Any] | None:
+    """The resolved config a run started with (its ``config.json``), or None when there is none."""
+    path = Path(run_dir) / CONFIG_NAME
+    if not path.is_file():
+        return None
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise RunConfigError(f"{path}: unreadable run config ({exc})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("train"), dict):
+        raise RunConfigError(f"{path}: not a run config (no 'train' table)")
+    return doc
+
+
+def config_differences(before: dict[str, Any], cfg: TrainConfig) -> list[str]:
+    """``train.KEY: old -> new`` for every setting outside ``RESUMABLE_CHANGES`` that differs."""
+    now = json.loads(json.dumps(dataclasses.asdict(cfg)))  # tuples -> lists, as stored
+    keys = sorted((set(now) | set(before)) - RESUMABLE_CHANGES)
+    return [f"train.{k}: {before.get(k)!r} -> {now.get(k)!r}" for k in keys if before.get(k) != now.get(k)]
 
 
 def resolve_device(device: str = "auto") -> torch.device:
@@ -117,15 +155,18 @@ def _run_config(cfg: TrainConfig, dataset_path: str, pretrained: str | None, rea
             "versions": versions}
 
 
-def _check_resumed_config(run_dir: Path, cfg: TrainConfig, log: Callable[[str], Any]) -> None:
-    path = run_dir / CONFIG_NAME
-    if not path.exists():
+def _check_resumed_config(run_dir: Path, cfg: TrainConfig, real_dir: str | None) -> None:
+    """Refuse to resume ``run_dir`` with settings other than those it started with."""
+    stored = stored_run_config(run_dir)
+    if stored is None:
         return
-    before = json.loads(path.read_text()).get("train", {})
-    now = json.loads(json.dumps(dataclasses.asdict(cfg)))  # tuples -> lists, as stored
-    changed = sorted(k for k in now if k not in RESUMABLE_CHANGES and before.get(k) != now[k])
-    if changed:
-        log(f"warning: resuming with changed settings {', '.join(changed)}; the run is no longer one schedule")
+    diffs = config_differences(stored["train"], cfg)
+    if (stored.get("real_dir") or None) != (real_dir or None):
+        diffs.append(f"real_dir: {stored.get('real_dir')!r} -> {real_dir!r}")
+    if diffs:
+        raise RunConfigError(f"{run_dir}: cannot resume with settings that differ from the run's own "
+                             f"({'; '.join(diffs)}); resume with the run's config ({run_dir / CONFIG_NAME}) "
+                             f"or start a fresh run")
 
 
 def build_model(pretrained: str | None, seed: int, log: Callable[[str], Any] = print) -> SVLightNet:
@@ -133,7 +174,14 @@ def build_model(pretrained: str | None, seed: int, log: Callable[[str], Any] = p
     torch.manual_seed(seed)
     model = SVLightNet()
     if pretrained:
-        reports = model.load_imagenet_trunks(pretrained)
+        try:
+            reports = model.load_imagenet_trunks(pretrained)
+        except ValueError:
+            raise  # already names the file or the key
+        except (KeyError, RuntimeError, EOFError, pickle.UnpicklingError, AttributeError, TypeError) as exc:
+            # torch.load of a file that is not a torch state dict, or a state dict of another network
+            raise ValueError(f"{pretrained}: not a torchvision densenet121 state dict "
+                             f"({type(exc).__name__}: {exc})") from exc
         loaded = ", ".join(f"{name} {len(r.loaded)} tensors ({len(r.ignored)} unused)"
                            for name, r in zip(("global", "local"), reports))
         log(f"loaded ImageNet DenseNet-121 weights from {pretrained} into both trunks: {loaded}")
@@ -148,15 +196,19 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
           log: Callable[[str], Any] = print) -> dict:
     """Train SVLightNet on ``dataset_path``'s train split into ``run_dir``; returns the final metrics."""
     run = Path(run_dir)
-    run.mkdir(parents=True, exist_ok=True)
-    dev = resolve_device(device)
-    if cfg.threads:
-        torch.set_num_threads(cfg.threads)
+    check_model_shapes(cfg)
+    ckpt = last_checkpoint(run)
+    resuming = resume and ckpt.exists()
+    if resuming:
+        _check_resumed_config(run, cfg, real_dir)
     if cfg.batch_size < 2:
         raise ValueError("train.batch_size must be at least 2 (the network's batch norms need 2 samples)")
     real_images = list_images(real_dir) if real_dir else []
     if real_dir and not real_images:
         raise FileNotFoundError(f"{real_dir}: no EXR/HDR/PNG/JPG images found")
+    dev = resolve_device(device)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
     batches = ProbeBatches(dataset_path, "train", cfg.batch_size, seed=cfg.seed, real_images=real_images,
                            augment=AugmentRanges(tuple(cfg.exposure), tuple(cfg.gamma), cfg.hflip),
                            drop_last=True, image_wh=tuple(cfg.image_size), patch=cfg.patch_size,
@@ -164,11 +216,9 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
     bpe = batches.batches_per_epoch
     if bpe == 0:
         raise ValueError(f"{dataset_path}: {batches.n_samples} train probes, fewer than one batch of {batches.n_syn}")
-    log(f"train split: {batches.n_samples} probes, {bpe} batches of {cfg.batch_size} per epoch "
-        f"({batches.n_syn} synthetic + {batches.n_real} real); device {dev}")
 
-    ckpt = last_checkpoint(run)
-    resuming = resume and ckpt.exists()
+    # The weights (a checkpoint, ImageNet trunks) are loaded before anything is logged or written,
+    # so a bad file ends the command with its one error.
     if resuming:
         torch.manual_seed(cfg.seed)
         model = SVLightNet()  # every weight comes from the checkpoint
@@ -176,11 +226,14 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
         model = build_model(pretrained, cfg.seed, log)
     model.to(dev)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr, betas=tuple(cfg.betas))
-    metrics = MetricsLog(run)
     state = TrainState()
     if resuming:
-        _check_resumed_config(run, cfg, log)
         state, _ = load_checkpoint(ckpt, model, optimizer, map_location=dev)
+    log(f"train split: {batches.n_samples} probes, {bpe} batches of {cfg.batch_size} per epoch "
+        f"({batches.n_syn} synthetic + {batches.n_real} real); device {dev}")
+    run.mkdir(parents=True, exist_ok=True)
+    metrics = MetricsLog(run)
+    if resuming:
         metrics.truncate_after(state.step)
         log(f"resumed from {ckpt} at step {state.step} (epoch {state.epoch}, batch {state.batch})")
     else:
