@@ -86,7 +86,9 @@ def test_status_table_and_empty_root(built: Path, tmp_path: Path) -> None:
     assert res.returncode == 0
     for word in ("numbers", "squares", "total", "n000002", "told to fail"):
         assert word in res.stdout
+    (tmp_path / "empty").mkdir()
     assert "no build found" in _error_line(_invoke("status", str(tmp_path / "empty")))
+    assert "folder not found" in _error_line(_invoke("status", str(tmp_path / "absent")))
 
 
 def test_verify_and_compact(tmp_path: Path) -> None:
