@@ -212,30 +212,39 @@ def smoke(out_root: str = typer.Option("out/smoke", "--out", help="build root"),
 def status(root: str = typer.Argument(..., help="build root"),
            as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
            show_failures: bool = typer.Option(False, "--failures", help="list failed units")) -> None:
-    """Per stage: ok / rejected / failed / pending units, read from manifests and plans only."""
-    from svlight.data_manifests.query import build_status, failures, rejections
+    """Per stage: units and items ok / rejected / failed / pending, stale units, and the current dataset."""
+    from svlight.data_manifests.query import build_status, dataset_status, failures, rejections
 
     _need_root(root)
     store = Store(root)
     stages = build_status(store)
     if not stages:
         _fail(f"{root}: no build found (no manifests or plans)")
+    has_split = any(s.stage == "split" for s in stages)
+    data = dataset_status(store) if has_split else None
     if as_json:
-        doc = {s.stage: {**s.as_dict(), "rejections": dict(rejections(store, s.stage))} for s in stages}
+        doc: dict[str, Any] = {s.stage: {**s.as_dict(), "rejections": dict(rejections(store, s.stage))}
+                               for s in stages}
         if show_failures:
             for s in stages:
                 doc[s.stage]["failures"] = failures(store, s.stage)
+        if data is not None:
+            doc["dataset"] = data.as_dict()
         out.print_json(json.dumps(doc))
         return
     table = Table(title=f"status: {root}")
-    for col in ("stage", "planned", "ok", "rejected", "failed", "pending", "items ok", "stale"):
+    cols = ("stage", "planned", "units ok", "units rejected", "failed", "pending", "items ok", "items rejected",
+            "stale")
+    for col in cols:
         table.add_column(col, justify="left" if col == "stage" else "right")
     for s in stages:
-        u = s.units
+        u, i = s.units, s.items
         table.add_row(s.stage, "-" if s.planned is None else str(s.planned), str(u.get("ok", 0)),
                       str(u.get("rejected", 0)), str(u.get("failed", 0)), str(u.get("pending", 0)),
-                      str(s.items.get("ok", 0)), str(s.stale))
+                      str(i.get("ok", 0)), str(i.get("rejected", 0)), str(s.stale))
     out.print(table)
+    out.print("units: a stage's jobs (a house, an image, a probe); items: the rows a unit records "
+              "(a house's candidate views, an image's probes); stale: units of older configs", highlight=False)
     for s in stages:
         for reason, n in rejections(store, s.stage, grouped=True).most_common(5):
             out.print(f"  {s.stage} rejected x{n}: {escape(str(reason))}", highlight=False)
@@ -243,6 +252,16 @@ def status(root: str = typer.Argument(..., help="build root"),
             for f in failures(store, s.stage)[:20]:
                 out.print(f"  [red]{s.stage} {escape(f['unit_id'])}[/red]: {f['error_class']}: {escape(str(f['error_message']))}",
                           highlight=False, soft_wrap=True)
+    stale = [s for s in stages if s.stale]
+    if stale:
+        listed = ", ".join(f"{s.stage} {s.stale}" for s in stale)
+        out.print(f"stale: {sum(s.stale for s in stale)} unit(s) of older configs ({listed}); "
+                  f"'svlight gc {root} --stale' removes them", highlight=False, markup=False)
+    if data is not None:
+        where = f"{root.rstrip('/')}/{data.current}" if data.current else "none (the split stage has no result for the current plan)"
+        out.print(f"dataset (current): {where}", highlight=False, markup=False)
+        for other in data.others:
+            out.print(f"dataset (stale, older config): {root.rstrip('/')}/{other}", highlight=False, markup=False)
 
 
 @app.command()

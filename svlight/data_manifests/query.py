@@ -126,3 +126,22 @@ def dataset_dir(store: Store) -> str | None:
     if table is None or table.num_rows == 0:
         return None
     return table["dataset_dir"][0].as_py()
+
+
+@dataclass
+class DatasetStatus:
+    """Which consolidated dataset is current, and which older ones are still on disk."""
+
+    current: str | None  # root-relative folder of the current plan's split output; None when not built
+    others: list[str] = field(default_factory=list)  # split outputs of other (older) configs
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"current": self.current, "others": list(self.others)}
+
+
+def dataset_status(store: Store, stage: str = "split") -> DatasetStatus:
+    """The current dataset folder and the other ``outputs/<stage>/<key>`` folders beside it."""
+    current = dataset_dir(store) if read_stage(store, stage, ["unit_key"]) is not None else None
+    on_disk = [f"outputs/{stage}/{name}" for name in store.ls(f"outputs/{stage}")]
+    return DatasetStatus(current, [d for d in on_disk if d != current])
+
