@@ -161,7 +161,18 @@ def _print_summary(report: BuildReport) -> None:
         err.print(f"[red]{report.failed} unit(s) failed[/red]; fix the input and re-run with --retry-failed")
 
 
+def _preflight(config: Config) -> None:
+    """Config errors that only the file system shows, refused before the build starts."""
+    from svlight.stages.panoramas import user_files
+
+    user_files(config.panoramas.hdri_dir, config.panoramas.exclude)  # a missing hdri_dir is an error
+
+
 def _build(config: Config, out_root: str, only, until, workers, scheduler, cluster, retry_failed) -> None:
+    try:
+        _preflight(config)
+    except ConfigError as exc:
+        _fail(str(exc))
     opts = BuildOptions(only=only, until=until, retry_failed=retry_failed, workers=workers,
                         scheduler=scheduler, cluster=cluster)
     try:

@@ -19,7 +19,6 @@ from __future__ import annotations
 import dataclasses
 import importlib.metadata
 import json
-import pickle
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
@@ -169,19 +168,29 @@ def _check_resumed_config(run_dir: Path, cfg: TrainConfig, real_dir: str | None)
                              f"or start a fresh run")
 
 
+def _read_state_dict(path: str) -> dict[str, torch.Tensor]:
+    """A torchvision densenet121 state dict from ``path``; ValueError naming the file when it is not one."""
+    what = f"{path}: not a torchvision densenet121 state dict"
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # the unpickler raises whatever a non-torch file makes it meet
+        raise ValueError(f"{what} (not a torch file: {type(exc).__name__}: {exc})") from None
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise ValueError(f"{what} (a torch file holding a {type(state).__name__}, not a name -> tensor mapping)")
+    return state
+
+
 def build_model(pretrained: str | None, seed: int, log: Callable[[str], Any] = print) -> SVLightNet:
     """SVLightNet seeded with ``seed``; ``pretrained``: torchvision densenet121 weights for both trunks."""
     torch.manual_seed(seed)
     model = SVLightNet()
     if pretrained:
         try:
-            reports = model.load_imagenet_trunks(pretrained)
-        except ValueError:
-            raise  # already names the file or the key
-        except (KeyError, RuntimeError, EOFError, pickle.UnpicklingError, AttributeError, TypeError) as exc:
-            # torch.load of a file that is not a torch state dict, or a state dict of another network
-            raise ValueError(f"{pretrained}: not a torchvision densenet121 state dict "
-                             f"({type(exc).__name__}: {exc})") from exc
+            reports = model.load_imagenet_trunks(_read_state_dict(pretrained))
+        except KeyError as exc:  # the layers the trunks need are not in the file
+            raise ValueError(f"{pretrained}: not a torchvision densenet121 state dict ({exc.args[0]})") from None
         loaded = ", ".join(f"{name} {len(r.loaded)} tensors ({len(r.ignored)} unused)"
                            for name, r in zip(("global", "local"), reports))
         log(f"loaded ImageNet DenseNet-121 weights from {pretrained} into both trunks: {loaded}")
