@@ -253,6 +253,8 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
     total_steps = planned_steps(cfg, bpe)
     grl = 1.0 if real_images else 0.0
     last_parts: dict[str, float] = {}
+    val: dict[str, float] | None = None
+    val_step = -1
     extra = {"dataset": str(dataset_path)}
     log_every = max(1, total_steps // 20)
     model.train()
@@ -284,6 +286,7 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
                 if state.batch == bpe:  # the epoch is complete
                     state.epoch, state.batch = state.epoch + 1, 0
                     val = validate(model, dataset_path, cfg, dev, float(state.epoch))
+                    val_step = state.step
                     if val is not None:
                         metrics.append({"split": "val", "step": state.step, "epoch": epoch, **val})
                         log(f"epoch {state.epoch} done: val loss {val['total']:.4f}")
@@ -294,7 +297,8 @@ def train(dataset_path: str, run_dir: str, cfg: TrainConfig, *, pretrained: str 
                     break
                 t_last = time.perf_counter()
     save_checkpoint(ckpt, model, optimizer, state, extra)
-    val = validate(model, dataset_path, cfg, dev, state.epoch + state.batch / bpe)
+    if val_step != state.step:  # not already validated at this step (an epoch's end)
+        val = validate(model, dataset_path, cfg, dev, state.epoch + state.batch / bpe)
     log(f"finished at step {state.step}: checkpoint {ckpt}" + (f", val loss {val['total']:.4f}" if val else ""))
     return {"steps": state.step, "epoch": state.epoch, "batch": state.batch, "train": last_parts, "val": val,
             "checkpoint": str(ckpt), "device": str(dev), "pretrained": bool(pretrained)}
