@@ -1,7 +1,10 @@
 """The visual QA report of a build root (``svlight report``) and the single-probe preview (``svlight preview``).
 
 Everything is read from the root's manifests (current plan only) and the stages' arrays;
-nothing is re-rendered. The report folder is self-contained: ``index.html`` and its PNGs.
+nothing is re-rendered (rejected camera views, which have no render, are ray cast from their
+recorded pose). The report folder is self-contained: ``index.html`` and its PNGs. Warnings come
+first: an empty val split, a median image luminance far from the calibrated 0.18, many
+rejections, failed units.
 """
 
 from __future__ import annotations
@@ -16,11 +19,20 @@ import numpy as np
 
 from svlight.data_manifests.query import build_status, current_table, failures, rejections, snapshot
 from svlight.pipeline.store import Store
+from svlight.render.tonemap import median_exposure
 from svlight.report import histograms
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, image_sheet, panorama_sheet, probe_sheet
+from svlight.report.galleries import GalleryItem, gallery_sheet, probe_picture, view_raycast
+from svlight.report.gbuffers import gbuffer_sheet, probe_targets
 from svlight.report.html import Heading, Picture, Row, Section, Table, page_html
 
 MAX_PANORAMAS = 8
+MAX_GALLERY = 12  # rejected views / probes pictured (all are listed in the tables)
+VIEW_PREVIEW_WIDTH = 160  # pixels across a rejected view's ray cast
+# Warnings: the calibrated median image luminance (docs/render_calibration.md) and how far off is "far".
+TARGET_MEDIAN_LUMINANCE = 0.18
+LUMINANCE_FACTOR = 2.0  # warn when the median over images is off by more than this factor (one stop)
+MANY_REJECTED = 0.5  # warn when more than this share of a stage's items were rejected
 ENERGY_RTOL = 1e-3  # manifest energy_per_degree vs the stored light SH: float32 round-off only
 
 
@@ -42,10 +54,12 @@ class BuildRows:
     _arrays: dict[tuple[str, str], dict[str, np.ndarray]] = field(default_factory=dict)
 
     def arrays(self, store: Store, stage: str, key: str, names: list[str]) -> dict[str, np.ndarray]:
-        """A unit's arrays, read once per report."""
-        if (stage, key) not in self._arrays:
-            self._arrays[(stage, key)] = store.read_arrays(Store.unit_array_rel(stage, key), names)
-        return self._arrays[(stage, key)]
+        """A unit's arrays, each read once per report."""
+        have = self._arrays.setdefault((stage, key), {})
+        missing = [n for n in names if n not in have]
+        if missing:
+            have.update(store.read_arrays(Store.unit_array_rel(stage, key), missing))
+        return have
 
 
 def _rows(store: Store, stage: str, ok_only: bool) -> list[dict[str, Any]]:
@@ -306,6 +320,151 @@ def _panorama_section(store: Store, out_dir: str) -> Section | None:
                            Picture("panoramas.png", "panoramas, each at its median exposure")])
 
 
+def _gbuffer_section(store: Store, rows: BuildRows, picked: list[str], out_dir: str) -> Section:
+    os.makedirs(os.path.join(out_dir, "gbuffers"), exist_ok=True)
+    sec = Section("G-buffers and training targets", "gbuffers",
+                  "Per sampled image: the albedo, world-normal and depth AOVs rendered with it, and for each "
+                  "placed probe the 7×7 albedo and shading targets of its local patch (the outlined square; "
+                  "shading = luminance of the image / luminance of the albedo), as the dataset stores them.")
+    for image_id in picked:
+        img = rows.images[image_id]
+        a = rows.arrays(store, "render_camera", img["unit_key"], ["rgb", "albedo", "normal", "depth"])
+        rgb, albedo = a["rgb"][0].astype(np.float32), a["albedo"][0].astype(np.float32)
+        placed = [(s["item_id"], int(s["quadrant"]), int(s["u"]), int(s["v"]))
+                  for s in sorted(rows.sampling.get(image_id, []), key=lambda s: s["item_id"])
+                  if s["status"] == "ok" and s.get("u") is not None]
+        targets = probe_targets(rgb, albedo, placed)
+        rel = f"gbuffers/{_safe_name(image_id)}.png"
+        gbuffer_sheet(image_id, rgb, albedo, a["normal"][0], a["depth"][0], targets, os.path.join(out_dir, rel))
+        table = [[t.probe_id, t.quadrant, t.u, t.v, float(t.albedo.mean()), float(t.shading.mean()),
+                  float(t.shading.min()), float(t.shading.max())] for t in targets]
+        sec.blocks += [Heading(image_id),
+                       Row([Picture(rel, alt=f"G-buffers of {image_id}"),
+                            Table("7×7 targets", ["probe", "quadrant", "u", "v", "mean albedo", "mean shading",
+                                                  "min shading", "max shading"], table)])]
+    return sec
+
+
+def _record_of(store: Store, ingest_key: str):
+    from svlight.scenes.record import SceneRecord
+
+    rel = Store.unit_array_rel("ingest", ingest_key)
+    return SceneRecord.from_arrays(store.read_arrays(rel), store.read_attrs(rel))
+
+
+def _rejected_views_section(store: Store, out_dir: str) -> Section:
+    rejected = [r for r in _rows(store, "cameras", ok_only=False) if r["status"] == "rejected" and r.get("origin")]
+    sec = Section("Rejected camera views", "rejected-views",
+                  f"{len(rejected)} candidate views were rejected by the cameras stage. The first "
+                  f"{min(len(rejected), MAX_GALLERY)} are ray cast from their recorded pose (one colour per "
+                  "shape, light blue where rays leave the house) with the recorded reason.")
+    if not rejected:
+        return sec
+    width = int(_config_value(store, "camera_render", "width") or 320)
+    height = int(_config_value(store, "camera_render", "height") or 240)
+    pw = min(width, VIEW_PREVIEW_WIDTH)
+    ph = max(1, round(pw * height / width))
+    shown = sorted(rejected, key=lambda r: r["item_id"])[:MAX_GALLERY]
+    items: list[GalleryItem] = []
+    warnings: list[str] = []
+    try:
+        from svlight.render.scene_builder import build_scene
+        from svlight.render.variant import activate, choose_variant
+
+        activate(choose_variant(str(_config_value(store, "render", "variant") or "auto")), 0)
+        scenes: dict[str, Any] = {}
+        for r in shown:
+            ingest_key = r["input_keys"][1]  # cameras units list (lights, ingest)
+            if ingest_key not in scenes:
+                scenes[ingest_key] = build_scene(_record_of(store, ingest_key))
+            pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}
+            items.append(GalleryItem(r["item_id"], r.get("reason") or "", view_raycast(scenes[ingest_key], pose, pw, ph)))
+    except (ImportError, RuntimeError, KeyError, ValueError) as exc:  # Mitsuba unusable here: keep the table
+        warnings.append(f"rejected views could not be ray cast ({type(exc).__name__}: {exc}); the table lists them")
+    if items:
+        gallery_sheet(items, os.path.join(out_dir, "rejected_views.png"), "rejected camera views", len(rejected))
+        sec.blocks.append(Picture("rejected_views.png", "rejected candidate views, ray cast, with their reasons"))
+    sec.warnings += warnings
+    sec.blocks.append(Table("rejected views", ["view", "house", "room", "reason"],
+                            [[r["item_id"], r.get("house_id"), r.get("room"), r.get("reason")]
+                             for r in sorted(rejected, key=lambda r: r["item_id"])]))
+    return sec
+
+
+def _rejected_probes_section(store: Store, rows: BuildRows, out_dir: str) -> Section:
+    filtered = sorted((f for f in rows.filtered.values() if f["status"] == "rejected"), key=lambda f: f["item_id"])
+    unplaced = sorted((s for ss in rows.sampling.values() for s in ss if s["status"] != "ok"),
+                      key=lambda s: s["item_id"])
+    sec = Section("Rejected probes", "rejected-probes",
+                  f"{len(filtered)} rendered probes were dropped by the filter (pictured: their light cubemap at "
+                  f"the exposure of their image, so a dark probe looks dark) and {len(unplaced)} probe places "
+                  "found no position.")
+    items = []
+    for f in filtered[:MAX_GALLERY]:
+        r = rows.rendered.get(f["item_id"])
+        img = rows.images.get(f.get("image_id") or "")
+        if r is None:
+            continue
+        light = rows.arrays(store, "render_probes", r["unit_key"], ["light", "depth"])["light"][r["index"]]
+        exposure = 1.0
+        if img is not None:
+            rgb = rows.arrays(store, "render_camera", img["unit_key"], ["rgb"])["rgb"][0].astype(np.float32)
+            exposure = median_exposure(rgb)
+        items.append(GalleryItem(f["item_id"], f.get("reason") or "", probe_picture(np.asarray(light, np.float32),
+                                                                                     exposure)))
+    if items:
+        gallery_sheet(items, os.path.join(out_dir, "rejected_probes.png"), "probes dropped by the filter",
+                      len(filtered))
+        sec.blocks.append(Picture("rejected_probes.png", "rejected probes' light cubemaps with their reasons"))
+    sec.blocks.append(Table("rejected probes", ["probe", "stage", "reason"],
+                            [[f["item_id"], "filter", f.get("reason")] for f in filtered]
+                            + [[s["item_id"], "probe_sampling", s.get("reason")] for s in unplaced]))
+    return sec
+
+
+def build_warnings(store: Store, root: str, stages: list, rows: BuildRows) -> list[str]:
+    """What a reader should look at first: empty val split, luminance off target, many rejections, failures."""
+    out: list[str] = []
+    by_stage = {s.stage: s for s in stages}
+    if "split" in by_stage:
+        from svlight.dataset.reader import open_dataset
+
+        try:
+            ds = open_dataset(root)
+        except FileNotFoundError:
+            ds = None
+        if ds is not None:
+            n_val, n_train = ds.probes("val").num_rows, ds.probes("train").num_rows
+            if n_val == 0:
+                out.append(f"the val split is empty ({n_train} train probes): 'svlight evaluate' has nothing to "
+                           "score and training reports no val loss; build more houses or raise split.val_fraction")
+            if n_train == 0:
+                out.append("the train split is empty: there is nothing to train on")
+    lum = np.array([r["median_luminance"] for r in rows.images.values() if r.get("median_luminance") is not None])
+    if lum.size:
+        med = float(np.median(lum))
+        if not TARGET_MEDIAN_LUMINANCE / LUMINANCE_FACTOR <= med <= TARGET_MEDIAN_LUMINANCE * LUMINANCE_FACTOR:
+            out.append(f"the median image luminance is {med:.3g}, far from the calibrated {TARGET_MEDIAN_LUMINANCE} "
+                       f"(more than {LUMINANCE_FACTOR:g}x off): check the light scales "
+                       "(scenes.procedural.light_base_radiance, lights.*)")
+    for s in stages:
+        total = sum(s.items.values())
+        rejected = s.items.get("rejected", 0)
+        if total and rejected / total > MANY_REJECTED:
+            top = rejections(store, s.stage, grouped=True).most_common(1)
+            cause = f"; most often: {top[0][0]}" if top else ""
+            out.append(f"{s.stage}: {rejected} of {total} items rejected ({100 * rejected / total:.0f}%){cause}")
+        if s.units.get("failed"):
+            out.append(f"{s.stage}: {s.units['failed']} unit(s) failed (see Build status)")
+    return out
+
+
+def _warnings_section(warnings: list[str]) -> Section:
+    return Section("Warnings", "warnings", "" if warnings else "No warnings: the val split has probes, the median "
+                   f"image luminance is within {LUMINANCE_FACTOR:g}x of {TARGET_MEDIAN_LUMINANCE}, no stage rejected "
+                   f"more than {100 * MANY_REJECTED:.0f}% of its items and no unit failed.", warnings=list(warnings))
+
+
 # -- entry points ----------------------------------------------------------------------
 def write_report(root: str, out_dir: str, max_images: int = 8, seed: int = 0) -> str:
     """Write ``out_dir/index.html`` and its PNGs for the build at ``root``; returns the index path."""
@@ -314,9 +473,12 @@ def write_report(root: str, out_dir: str, max_images: int = 8, seed: int = 0) ->
     os.makedirs(out_dir, exist_ok=True)
     rows = load_rows(store)
     picked = sample_images(list(rows.images), max_images, seed)
-    sections = [_overview_section(store, stages, rows), _images_section(store, rows, picked, out_dir),
+    sections = [_warnings_section(build_warnings(store, root, stages, rows)),
+                _overview_section(store, stages, rows), _images_section(store, rows, picked, out_dir),
+                _gbuffer_section(store, rows, picked, out_dir),
                 _probe_section(rows, out_dir), _sh_section(store, rows, out_dir),
-                _rejection_section(store, stages, out_dir), _dataset_section(root)]
+                _rejection_section(store, stages, out_dir), _rejected_views_section(store, out_dir),
+                _rejected_probes_section(store, rows, out_dir), _dataset_section(root)]
     pano = _panorama_section(store, out_dir)
     if pano is not None:
         sections.append(pano)
