@@ -70,9 +70,14 @@ def test_every_img_src_is_a_valid_png_next_to_the_index(report_index, smoke_root
     srcs = _img_srcs(report_index)
     store = Store(smoke_root)
     image_ids = current_table(store, "render_camera")["image_id"].to_pylist()
-    # one contact sheet per image (the smoke build has fewer than 8), 4 summary plots, the panoramas
-    assert len(srcs) == len(image_ids) + 5
+    # per image (the smoke build has fewer than 8) a contact sheet and a G-buffer sheet; 4 summary plots,
+    # the panoramas; a gallery of rejected views and one of rejected probes when there are any
+    views = any(r["status"] == "rejected" for r in current_table(store, "cameras", ok_only=False).to_pylist())
+    probes = any(r["status"] == "rejected" for r in current_table(store, "filter", ok_only=False).to_pylist())
+    assert len(srcs) == 2 * len(image_ids) + 5 + views + probes
     assert {f"images/{i}.png" for i in image_ids} <= set(srcs)
+    assert {f"gbuffers/{i}.png" for i in image_ids} <= set(srcs)
+    assert ("rejected_views.png" in srcs) == views and ("rejected_probes.png" in srcs) == probes
     for src in srcs:
         assert not os.path.isabs(src) and ".." not in src
         path = report_index.parent / src
@@ -238,3 +243,84 @@ def test_reason_categories_and_energy_shares():
 def test_write_report_is_deterministic_in_its_html(report_index, smoke_root, tmp_path):
     again = write_report(smoke_root, str(tmp_path / "again"), max_images=8, seed=0)
     assert Path(again).read_text() == report_index.read_text()
+
+
+# -- warnings, G-buffers and targets, rejected views -------------------------------------
+def test_warnings_come_first_and_name_the_empty_val_split(report_index, smoke_root):
+    from svlight.dataset.reader import open_dataset
+
+    page = html.unescape(report_index.read_text())
+    first = page.index("<section")
+    assert page[first:].startswith('<section id="warnings">')
+    empty_val = open_dataset(smoke_root).probes("val").num_rows == 0  # the smoke build has one house
+    assert ("the val split is empty" in page) == empty_val
+
+
+def test_build_warnings_thresholds(smoke_root):
+    from svlight.report import build_report as br
+
+    store = Store(smoke_root)
+    stages, rows = build_status(store), br.load_rows(store)
+    base = br.build_warnings(store, smoke_root, stages, rows)
+    assert not any("luminance" in w for w in base) or "far from the calibrated" in " ".join(base)
+    dark = {k: {**r, "median_luminance": 0.18 / 2.5} for k, r in rows.images.items()}
+    warned = br.build_warnings(store, smoke_root, stages, dataclasses_replace(rows, images=dark))
+    assert any("median image luminance is 0.072" in w for w in warned)
+    near = {k: {**r, "median_luminance": 0.18 * 1.5} for k, r in rows.images.items()}
+    assert not any("luminance" in w for w in br.build_warnings(store, smoke_root, stages,
+                                                                dataclasses_replace(rows, images=near)))
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+
+    return dataclasses.replace(obj, **changes)
+
+
+def test_gbuffer_targets_are_the_datasets(smoke_root):
+    """The 7x7 targets the report draws are the ones the consolidated dataset stores for training."""
+    from svlight.dataset.reader import open_dataset
+    from svlight.report import build_report as br
+    from svlight.report.gbuffers import probe_targets
+
+    store = Store(smoke_root)
+    rows = br.load_rows(store)
+    ds = open_dataset(smoke_root)
+    probes = ds.probes("train").to_pylist()
+    assert probes
+    checked = 0
+    for p in probes:
+        img = rows.images.get(p["image_id"])
+        s = next((s for s in rows.sampling.get(p["image_id"], []) if s["item_id"] == p["probe_id"]), None)
+        if img is None or s is None:
+            continue
+        a = rows.arrays(store, "render_camera", img["unit_key"], ["rgb", "albedo"])
+        [t] = probe_targets(a["rgb"][0].astype(np.float32), a["albedo"][0].astype(np.float32),
+                            [(p["probe_id"], int(s["quadrant"]), int(s["u"]), int(s["v"]))])
+        stored = ds.probe_arrays("train", [p["index"]], ["albedo", "shading"])
+        np.testing.assert_allclose(t.albedo, stored["albedo"][0], rtol=2e-3, atol=1e-4)
+        np.testing.assert_allclose(t.shading, stored["shading"][0], rtol=2e-3, atol=1e-4)
+        checked += 1
+    assert checked == len(probes)
+
+
+def test_rejected_view_pictures_match_the_figures_the_cameras_stage_recorded(smoke_root):
+    """Each ray-cast picture of a rejected view sees what the stage judged: its hit and single-surface shares."""
+    from svlight.render.scene_builder import build_scene
+    from svlight.render.variant import activate, choose_variant
+    from svlight.report.build_report import ingest_record
+    from svlight.report.galleries import view_hits
+
+    store = Store(smoke_root)
+    rejected = [r for r in current_table(store, "cameras", ok_only=False).to_pylist() if r["status"] == "rejected"]
+    if not rejected:
+        pytest.skip("the smoke build rejected no candidate view")
+    activate(choose_variant("auto"), 0)
+    scene = build_scene(ingest_record(store, rejected[0]["input_keys"][1]))
+    for r in rejected[:4]:
+        figures = json.loads(r["figures"])
+        pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}
+        hits = view_hits(scene, pose, 64, 48)
+        # the stage judged a 16-wide ray grid; the picture casts every pixel: shares agree to grid accuracy
+        assert abs(hits.hit_fraction - figures["hit_fraction"]) < 0.08, (r["item_id"], figures)
+        assert abs(hits.max_surface_fraction - figures["max_surface_fraction"]) < 0.08, (r["item_id"], figures)

@@ -22,7 +22,7 @@ from svlight.pipeline.store import Store
 from svlight.render.tonemap import median_exposure
 from svlight.report import histograms
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, image_sheet, panorama_sheet, probe_sheet
-from svlight.report.galleries import GalleryItem, gallery_sheet, probe_picture, view_raycast
+from svlight.report.galleries import GalleryItem, gallery_sheet, probe_picture, view_hits, view_picture
 from svlight.report.gbuffers import gbuffer_sheet, probe_targets
 from svlight.report.html import Heading, Picture, Row, Section, Table, page_html
 
@@ -345,7 +345,8 @@ def _gbuffer_section(store: Store, rows: BuildRows, picked: list[str], out_dir: 
     return sec
 
 
-def _record_of(store: Store, ingest_key: str):
+def ingest_record(store: Store, ingest_key: str):
+    """The scene record an ingest unit stored."""
     from svlight.scenes.record import SceneRecord
 
     rel = Store.unit_array_rel("ingest", ingest_key)
@@ -376,9 +377,10 @@ def _rejected_views_section(store: Store, out_dir: str) -> Section:
         for r in shown:
             ingest_key = r["input_keys"][1]  # cameras units list (lights, ingest)
             if ingest_key not in scenes:
-                scenes[ingest_key] = build_scene(_record_of(store, ingest_key))
+                scenes[ingest_key] = build_scene(ingest_record(store, ingest_key))
             pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}
-            items.append(GalleryItem(r["item_id"], r.get("reason") or "", view_raycast(scenes[ingest_key], pose, pw, ph)))
+            picture = view_picture(view_hits(scenes[ingest_key], pose, pw, ph))
+            items.append(GalleryItem(r["item_id"], r.get("reason") or "", picture))
     except (ImportError, RuntimeError, KeyError, ValueError) as exc:  # Mitsuba unusable here: keep the table
         warnings.append(f"rejected views could not be ray cast ({type(exc).__name__}: {exc}); the table lists them")
     if items:
@@ -451,8 +453,10 @@ def build_warnings(store: Store, root: str, stages: list, rows: BuildRows) -> li
         total = sum(s.items.values())
         rejected = s.items.get("rejected", 0)
         if total and rejected / total > MANY_REJECTED:
+            raw = rejections(store, s.stage)
             top = rejections(store, s.stage, grouped=True).most_common(1)
-            cause = f"; most often: {top[0][0]}" if top else ""
+            example = next((r for r in raw if histograms.reason_category(r) == top[0][0]), None) if top else None
+            cause = f"; most often ({top[0][1]}x) e.g. '{example}'" if example else ""
             out.append(f"{s.stage}: {rejected} of {total} items rejected ({100 * rejected / total:.0f}%){cause}")
         if s.units.get("failed"):
             out.append(f"{s.stage}: {s.units['failed']} unit(s) failed (see Build status)")

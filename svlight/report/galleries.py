@@ -30,21 +30,42 @@ class GalleryItem:
     picture: np.ndarray  # [H, W, 3] floats in [0, 1] (display-ready)
 
 
-def view_raycast(scene: Any, pose: dict[str, Any], width: int, height: int) -> np.ndarray:
-    """An exact ray cast of a camera pose ``[height, width, 3]``: shape colour x (0.3 + 0.7 |cos|)."""
+@dataclass(frozen=True)
+class ViewHits:
+    """What a camera pose sees, per pixel ``[height, width]``: the shape hit (-1: none) and |cos| to the ray."""
+
+    shape_index: np.ndarray
+    cosine: np.ndarray
+
+    @property
+    def hit_fraction(self) -> float:
+        return float(np.mean(self.shape_index >= 0))
+
+    @property
+    def max_surface_fraction(self) -> float:
+        """The share of the view filled by the single most frequent shape (the cameras stage's figure)."""
+        hit = self.shape_index[self.shape_index >= 0]
+        return float(np.bincount(hit).max() / self.shape_index.size) if hit.size else 0.0
+
+
+def view_hits(scene: Any, pose: dict[str, Any], width: int, height: int) -> ViewHits:
+    """Cast one exact ray through every pixel centre of a ``width`` x ``height`` view of ``pose``."""
     from svlight.render.raycast import cast_rays
     from svlight.render.sensors import pixel_directions, pose_frame
 
     v, u = np.meshgrid(np.arange(height) + 0.5, np.arange(width) + 0.5, indexing="ij")
     dirs = pixel_directions(pose_frame(pose), float(pose["fov_deg"]), width, height, u.ravel(), v.ravel())
-    hits = cast_rays(scene, np.asarray(pose["origin"], np.float64)[None], dirs)
-    palette = np.asarray(colormaps["tab20"].colors, np.float64)
-    colour = palette[np.maximum(hits.shape_index, 0) % len(palette)]
     d = dirs.reshape(-1, 3) / np.linalg.norm(dirs.reshape(-1, 3), axis=1, keepdims=True)
+    hits = cast_rays(scene, np.asarray(pose["origin"], np.float64)[None], d)
     cos = np.abs(np.sum(hits.normal * d, axis=1))
-    shaded = colour * (0.3 + 0.7 * cos)[:, None]
-    out = np.where(hits.hit[:, None], shaded, np.asarray(MISS_COLOUR))
-    return out.reshape(height, width, 3)
+    return ViewHits(hits.shape_index.reshape(height, width), cos.reshape(height, width))
+
+
+def view_picture(hits: ViewHits) -> np.ndarray:
+    """``[H, W, 3]`` in [0, 1]: one colour per shape, shaded by 0.3 + 0.7 |cos|; misses light blue."""
+    palette = np.asarray(colormaps["tab20"].colors, np.float64)
+    colour = palette[np.maximum(hits.shape_index, 0) % len(palette)] * (0.3 + 0.7 * hits.cosine)[..., None]
+    return np.where((hits.shape_index >= 0)[..., None], colour, np.asarray(MISS_COLOUR))
 
 
 def probe_picture(light: np.ndarray, exposure: float) -> np.ndarray:

@@ -77,14 +77,16 @@ def gbuffer_sheet(image_id: str, rgb: np.ndarray, albedo: np.ndarray, normal: np
     for ax in top:
         ax.set_axis_off()
     if targets:
-        s_max = max(float(np.percentile(np.concatenate([t.shading.ravel() for t in targets]), 99)), 1e-6)
         for i, t in enumerate(targets):
+            # Each probe on its own scale: a patch seeing through a window (albedo 0 there) has shading
+            # thousands of times its neighbours'.
+            s_max = max(float(np.percentile(t.shading, 95)), 1e-6)
             a = fig.add_subplot(grid[1, 2 * i])
             a.imshow(np.clip(t.albedo, 0, 1) ** (1 / 2.2), interpolation="nearest")
             a.set_title(f"q{t.quadrant} albedo 7×7", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
             s = fig.add_subplot(grid[1, 2 * i + 1])
             s.imshow(t.shading, cmap="gray", vmin=0.0, vmax=s_max, interpolation="nearest")
-            s.set_title(f"q{t.quadrant} shading 7×7", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
+            s.set_title(f"q{t.quadrant} shading 7×7 (≤ {s_max:.3g})", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
             for ax in (a, s):
                 ax.set_axis_off()
     fig.suptitle(f"{image_id}: G-buffers and albedo/shading targets", fontsize=12)
