@@ -359,8 +359,9 @@ def export(root: str = typer.Argument(..., help="a build root or a dataset folde
     """Write probes (light RGB, depth Z) and their camera images as EXR files third-party tools open."""
     from svlight.export.dataset import export_dataset
 
+    _need_path(root, "build root or dataset")
     try:
-        doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit, log=err.print)
+        doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit, log=_log)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     out.print(f"{len(doc['files'])} file(s) written to {out_dir}", highlight=False)
