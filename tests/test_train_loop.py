@@ -103,3 +103,36 @@ def test_half_real_training_step(tmp_path: Path) -> None:
     assert json.loads((tmp_path / "run" / "config.json").read_text())["real_images"] == 2
     with pytest.raises(FileNotFoundError):
         train(data, str(tmp_path / "run2"), cfg, real_dir=str(tmp_path / "ds" / "train.zarr"), log=lambda _: None)
+
+
+def test_resume_with_other_settings_is_refused_naming_the_keys(tmp_path: Path) -> None:
+    import dataclasses
+
+    from svlight.train.checkpoint import TrainState, save_checkpoint
+    from svlight.train.loop import CONFIG_NAME, RunConfigError, config_differences, stored_run_config
+
+    run = tmp_path / "run"
+    started = TrainConfig(batch_size=4, max_steps=2, loader_workers=0)
+    (run / "checkpoints").mkdir(parents=True)
+    (run / CONFIG_NAME).write_text(json.dumps({"train": json.loads(json.dumps(dataclasses.asdict(started))),
+                                               "real_dir": None}))
+    save_checkpoint(last_checkpoint(run), torch.nn.Linear(1, 1), None, TrainState(step=2))
+    assert stored_run_config(run)["train"]["batch_size"] == 4
+    # max_steps, loader workers and threads may change; the schedule may not
+    assert config_differences(stored_run_config(run)["train"],
+                              dataclasses.replace(started, max_steps=9, loader_workers=2, threads=1)) == []
+    with pytest.raises(RunConfigError, match=r"train\.batch_size: 4 -> 2; train\.lr: 0\.0001 -> 0\.001"):
+        train("unused", str(run), dataclasses.replace(started, batch_size=2, lr=1e-3), log=lambda _: None)
+    with pytest.raises(RunConfigError, match="real_dir: None -> 'photos'"):
+        train("unused", str(run), started, real_dir="photos", log=lambda _: None)
+    (run / CONFIG_NAME).write_text("{not json")
+    with pytest.raises(RunConfigError, match="unreadable run config"):
+        stored_run_config(run)
+
+
+def test_model_input_sizes_are_checked_before_anything_runs(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"train\.image_size = \(320, 240\): the network's input is fixed at \(341, 256\)"):
+        train("unused", str(tmp_path / "run"), TrainConfig(image_size=(320, 240)), log=lambda _: None)
+    with pytest.raises(ValueError, match=r"train\.patch_size"):
+        train("unused", str(tmp_path / "run"), TrainConfig(patch_size=128), log=lambda _: None)
+    assert not (tmp_path / "run").exists()
