@@ -445,7 +445,7 @@ def train(dataset: str = typer.Argument(..., help="a build root or a dataset fol
 
 
 @app.command()
-def evaluate(run_dir: str = typer.Argument(..., help="a training run folder"),
+def evaluate(run_dir: str = typer.Argument(..., help="a training run folder (or one of its checkpoints)"),
              dataset: str = typer.Argument(..., help="a build root or a dataset folder"),
              out_dir: Optional[str] = typer.Option(None, "--out", help="results folder (default RUN/eval)"),
              config: Optional[Path] = typer.Option(None, "--config", help="TOML whose [evaluate] section is used"),
@@ -459,7 +459,8 @@ def evaluate(run_dir: str = typer.Argument(..., help="a training run folder"),
     if real:
         _need_path(real, "folder of real photographs")
     cfg = _train_config(config).evaluate
-    target = out_dir or str(Path(run_dir) / "eval")
+    run_folder = Path(run_dir) if Path(run_dir).is_dir() else Path(run_dir).parent  # RUN may name a checkpoint
+    target = out_dir or str(run_folder / "eval")
     try:
         results = run_evaluate(run_dir, dataset, target, cfg, real_dir=real, device=device, log=_log)
     except (FileNotFoundError, ValueError) as exc:

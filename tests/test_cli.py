@@ -163,7 +163,9 @@ ERROR_CASES = {
     "weights of another network": (["train", "{d}/ds", "--out", "{d}/run", "--config", "{d}/ok.toml",
                                     "--pretrained", "{d}/other_net.pth"],
                                    ["other_net.pth", "not a torchvision densenet121 state dict"]),
-    "checkpoint file that is not torch": (["predict", "{d}/junk.pth", "{d}/img.exr", "--at", "1,1"], ["junk.pth"]),
+    "checkpoint file that is not torch": (["predict", "{d}/junk.pth", "{d}/img.exr", "--at", "1,1"],
+                                          ["junk.pth", "not"]),
+    "evaluate with a checkpoint that is not torch": (["evaluate", "{d}/junk.pth", "{d}/ds"], ["junk.pth", "not"]),
 }
 
 

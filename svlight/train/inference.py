@@ -26,7 +26,14 @@ def checkpoint_path(checkpoint_or_run: str | Path) -> Path:
 def load_model(checkpoint_or_run: str | Path, device: torch.device | str = "cpu") -> SVLightNet:
     """SVLightNet in eval mode with the checkpoint's weights, on ``device``."""
     model = SVLightNet()
-    load_checkpoint(checkpoint_path(checkpoint_or_run), model, restore_rng=False, map_location="cpu")
+    path = checkpoint_path(checkpoint_or_run)
+    try:
+        load_checkpoint(path, model, restore_rng=False, map_location="cpu")
+    except ValueError:
+        raise  # already names the file
+    except Exception as exc:  # torch's unpickler raises whatever a file that is not a checkpoint makes it meet
+        raise ValueError(f"{path}: not an svlight checkpoint ({type(exc).__name__}: "
+                         f"{' '.join(str(exc).split())[:200]})") from None
     return model.to(device).eval()
 
 
