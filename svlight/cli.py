@@ -324,7 +324,7 @@ def compact(root: str = typer.Argument(..., help="build root")) -> None:
 def report(root: str = typer.Argument(..., help="build root"),
            out_dir: Path = typer.Option(..., "--out", help="folder for index.html and its PNGs"),
            images: int = typer.Option(8, "--images", min=0, help="camera images to show (a seeded sample)")) -> None:
-    """Write the visual QA report of a build: contact sheets, histograms and tables in one HTML page."""
+    """Write the visual QA report of a build: warnings, contact sheets, G-buffers with the 7x7 targets, galleries of rejected views and probes, histograms."""
     from svlight.report import ReportError, write_report
 
     _need_root(root)
