@@ -269,7 +269,8 @@ def status(root: str = typer.Argument(..., help="build root"),
         out.print(f"stale: {sum(s.stale for s in stale)} unit(s) of older configs ({listed}); "
                   f"'svlight gc {root} --stale' removes them", highlight=False, markup=False)
     if data is not None:
-        where = f"{root.rstrip('/')}/{data.current}" if data.current else "none (the split stage has no result for the current plan)"
+        where = (f"{root.rstrip('/')}/{data.current}" if data.current
+                 else "none (the split stage has no result for the current plan)")
         out.print(f"dataset (current): {where}", highlight=False, markup=False)
         for other in data.others:
             out.print(f"dataset (stale, older config): {root.rstrip('/')}/{other}", highlight=False, markup=False)
@@ -324,7 +325,8 @@ def compact(root: str = typer.Argument(..., help="build root")) -> None:
 def report(root: str = typer.Argument(..., help="build root"),
            out_dir: Path = typer.Option(..., "--out", help="folder for index.html and its PNGs"),
            images: int = typer.Option(8, "--images", min=0, help="camera images to show (a seeded sample)")) -> None:
-    """Write the visual QA report of a build: warnings, contact sheets, G-buffers with the 7x7 targets, galleries of rejected views and probes, histograms."""
+    """Write the visual QA report of a build: warnings, contact sheets, G-buffers with the 7x7 targets,
+    galleries of rejected views and probes, histograms."""
     from svlight.report import ReportError, write_report
 
     _need_root(root)

@@ -32,8 +32,8 @@ def test_probe_picture_keeps_a_dark_probe_dark() -> None:
 
 
 def test_gallery_sheet_writes_a_png(tmp_path) -> None:
-    items = [GalleryItem(f"v{i}", "one surface fills 90% of the view (> 70%)", np.random.default_rng(i).random((12, 16, 3)))
-             for i in range(5)]
+    reason = "one surface fills 90% of the view (> 70%)"
+    items = [GalleryItem(f"v{i}", reason, np.random.default_rng(i).random((12, 16, 3))) for i in range(5)]
     out = gallery_sheet(items, str(tmp_path / "g.png"), "rejected views", total=9)
     img = matplotlib.image.imread(out)
     assert img.shape[1] > img.shape[0] and img[..., :3].std() > 0.05

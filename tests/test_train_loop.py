@@ -131,7 +131,8 @@ def test_resume_with_other_settings_is_refused_naming_the_keys(tmp_path: Path) -
 
 
 def test_model_input_sizes_are_checked_before_anything_runs(tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"train\.image_size = \(320, 240\): the network's input is fixed at \(341, 256\)"):
+    fixed = r"train\.image_size = \(320, 240\): the network's input is fixed at \(341, 256\)"
+    with pytest.raises(ValueError, match=fixed):
         train("unused", str(tmp_path / "run"), TrainConfig(image_size=(320, 240)), log=lambda _: None)
     with pytest.raises(ValueError, match=r"train\.patch_size"):
         train("unused", str(tmp_path / "run"), TrainConfig(patch_size=128), log=lambda _: None)

@@ -86,7 +86,8 @@ def gbuffer_sheet(image_id: str, rgb: np.ndarray, albedo: np.ndarray, normal: np
             a.set_title(f"q{t.quadrant} albedo 7×7", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
             s = fig.add_subplot(grid[1, 2 * i + 1])
             s.imshow(t.shading, cmap="gray", vmin=0.0, vmax=s_max, interpolation="nearest")
-            s.set_title(f"q{t.quadrant} shading 7×7 (≤ {s_max:.3g})", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
+            s.set_title(f"q{t.quadrant} shading 7×7 (≤ {s_max:.3g})", color=QUADRANT_COLOURS[t.quadrant % 4],
+                        fontsize=10)
             for ax in (a, s):
                 ax.set_axis_off()
     fig.suptitle(f"{image_id}: G-buffers and albedo/shading targets", fontsize=12)
