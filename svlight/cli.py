@@ -261,8 +261,8 @@ def status(root: str = typer.Argument(..., help="build root"),
             out.print(f"  {s.stage} rejected x{n}: {escape(str(reason))}", highlight=False)
         if show_failures or s.units.get("failed"):
             for f in failures(store, s.stage)[:20]:
-                out.print(f"  [red]{s.stage} {escape(f['unit_id'])}[/red]: {f['error_class']}: {escape(str(f['error_message']))}",
-                          highlight=False, soft_wrap=True)
+                out.print(f"  [red]{s.stage} {escape(f['unit_id'])}[/red]: {f['error_class']}: "
+                          f"{escape(str(f['error_message']))}", highlight=False, soft_wrap=True)
     stale = [s for s in stages if s.stale]
     if stale:
         listed = ", ".join(f"{s.stage} {s.stale}" for s in stale)
