@@ -77,14 +77,12 @@ def test_build_train_resume_evaluate_predict(tiny: tuple[Path, Path], tmp_path: 
     results = json.loads((run / "eval" / "results.json").read_text())
     assert results["synthetic"]["summary"]
 
-    images = sorted(root.glob("outputs/render_camera/*/*.exr")) or sorted(root.glob("**/*.exr"))
-    image = images[0] if images else None
-    if image is None:  # the camera images live in Zarr: write one out as EXR
-        from svlight.dataset.reader import open_dataset
-        from svlight.train.image_io import write_exr
+    # A val image of the dataset, written as the EXR a user would bring.
+    from svlight.dataset.reader import open_dataset
+    from svlight.train.image_io import write_exr
 
-        image = tmp_path / "val.exr"
-        write_exr(str(image), open_dataset(str(root)).images("val", [0])[0].astype("float32"))
+    image = tmp_path / "val.exr"
+    write_exr(str(image), open_dataset(str(root)).images("val", [0])[0].astype("float32"))
     png = tmp_path / "pred.png"
     res = _cli("predict", run, image, "--at", "10,20", "--out", png)
     assert res.exit_code == 0, res.stderr
