@@ -83,14 +83,13 @@ def gbuffer_sheet(image_id: str, rgb: np.ndarray, albedo: np.ndarray, normal: np
             s_max = max(float(np.percentile(t.shading, 95)), 1e-6)
             a = fig.add_subplot(grid[1, 2 * i])
             a.imshow(np.clip(t.albedo, 0, 1) ** (1 / 2.2), interpolation="nearest")
-            a.set_title(f"q{t.quadrant} albedo 7×7", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=10)
+            a.set_title(f"q{t.quadrant} albedo", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=9)
             s = fig.add_subplot(grid[1, 2 * i + 1])
             s.imshow(t.shading, cmap="gray", vmin=0.0, vmax=s_max, interpolation="nearest")
-            s.set_title(f"q{t.quadrant} shading 7×7 (≤ {s_max:.3g})", color=QUADRANT_COLOURS[t.quadrant % 4],
-                        fontsize=10)
+            s.set_title(f"q{t.quadrant} shading ≤{s_max:.3g}", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=9)
             for ax in (a, s):
                 ax.set_axis_off()
-    fig.suptitle(f"{image_id}: G-buffers and albedo/shading targets", fontsize=12)
+    fig.suptitle(f"{image_id}: G-buffers and the 7×7 albedo / shading targets of each probe", fontsize=12)
     fig.tight_layout()
     fig.savefig(out_png)
     return out_png
