@@ -324,3 +324,21 @@ def test_rejected_view_pictures_match_the_figures_the_cameras_stage_recorded(smo
         # the stage judged a 16-wide ray grid; the picture casts every pixel: shares agree to grid accuracy
         assert abs(hits.hit_fraction - figures["hit_fraction"]) < 0.08, (r["item_id"], figures)
         assert abs(hits.max_surface_fraction - figures["max_surface_fraction"]) < 0.08, (r["item_id"], figures)
+
+
+def test_rejected_probes_gallery_pictures_each_dropped_probe(smoke_root, tmp_path):
+    """A probe the filter dropped appears in the gallery and the table with its reason."""
+    from svlight.report import build_report as br
+    from svlight.report.html import Picture as Pic, Table as Tab
+
+    store = Store(smoke_root)
+    rows = br.load_rows(store)
+    pid = sorted(rows.rendered)[0]
+    reason = "dark / behind a surface: mean intensity 0.0005 < 0.01"
+    filtered = {**rows.filtered, pid: {**rows.filtered[pid], "status": "rejected", "reason": reason}}
+    sec = br._rejected_probes_section(store, dataclasses_replace(rows, filtered=filtered), str(tmp_path))
+    [pic] = [b for b in sec.blocks if isinstance(b, Pic)]
+    img = matplotlib.image.imread(tmp_path / pic.src)
+    assert img.ndim == 3 and img[..., :3].std() > 0.02
+    [table] = [b for b in sec.blocks if isinstance(b, Tab)]
+    assert [pid, "filter", reason] in [list(r) for r in table.rows]
