@@ -100,3 +100,14 @@ def test_predict_refuses_such_a_checkpoint_with_an_error_line(tmp_path: Path) ->
     assert res.returncode == 2, res.stdout + res.stderr
     assert res.stderr.startswith("error:") and "refused" in res.stderr and "Traceback" not in res.stderr
     assert not marker.exists()
+
+
+def test_junk_file_is_a_checkpoint_error(tmp_path):
+    import pytest
+
+    from svlight.train.checkpoint import CheckpointError, load_weights_file
+
+    junk = tmp_path / "junk.pth"
+    junk.write_bytes(b"this is not a torch file\n" * 8)
+    with pytest.raises(CheckpointError, match="not a readable torch file"):
+        load_weights_file(junk)

@@ -121,6 +121,6 @@ def load_weights_file(path: str | Path, map_location: str | torch.device = "cpu"
                                   f"and plain containers; convert a file you trust to a plain state dict") from None
         m = re.search(r"WeightsUnpickler error: (.*?)(?: Check the documentation|$)", text)
         raise CheckpointError(f"{path}: not a readable torch file ({(m.group(1) if m else text)[:200]})") from None
-    except (RuntimeError, EOFError, OSError, ValueError) as exc:
+    except Exception as exc:  # the unpickler raises whatever a non-torch file makes it meet (IndexError, ...)
         raise CheckpointError(f"{path}: not a readable torch file ({type(exc).__name__}: "
                               f"{' '.join(str(exc).split())[:200]})") from None
