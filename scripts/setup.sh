@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 need_apt=()
 command -v python3 >/dev/null || need_apt+=(python3 python3-venv python3-pip)
 python3 -c "import venv, ensurepip" 2>/dev/null || need_apt+=(python3-venv)
-# Mitsuba's LLVM backend needs libLLVM >= 16 (Debian 12 ships 14/15, which abort): DESIGN.md §7.
+# Mitsuba's LLVM backend needs libLLVM >= 16 (Debian 12 ships 14/15, which abort with "Cannot select ... fmaximum").
 ldconfig -p 2>/dev/null | grep -qE "libLLVM(-|\.so\.)(1[6-9]|2[0-9])" || need_apt+=(libllvm19)
 # Headless Chromium renders the QA report in the tests.
 command -v chromium >/dev/null || need_apt+=(chromium)

@@ -130,7 +130,7 @@ def test_furnace_hidden_emitters_drop_exactly_the_direct_term() -> None:
 # -- agreement with Mitsuba's path tracer ----------------------------------------------------
 
 
-HDRI = sorted((Path(__file__).resolve().parents[2] / "shared" / "hdri").glob("*.hdr"))
+HDRI = sorted((Path(__file__).resolve().parents[1] / "data" / "hdri").glob("*.hdr"))  # the CC0 demo panoramas
 SCENE_BUILDERS = {
     "cornell": scenes.cornell,
     "cornell_glossy": lambda i, res: scenes.cornell(i, res, glossy=True),
@@ -147,7 +147,7 @@ SCENE_BUILDERS = {
 @pytest.mark.parametrize("name", list(SCENE_BUILDERS))
 def test_image_mean_matches_path(name: str) -> None:
     if name == "window_room_envmap" and not HDRI:
-        pytest.skip("no HDR panoramas in ../shared/hdri")
+        pytest.skip("no HDR panoramas in data/hdri")
     build = SCENE_BUILDERS[name]
     seeds = range(8)
     bdpt = _renders(build(BDPT, 8), 128, seeds).mean(axis=(1, 2, 3))

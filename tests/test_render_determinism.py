@@ -1,4 +1,4 @@
-"""Same seed, separate processes: bit-identical renders (DESIGN.md §3, optimize=False)."""
+"""Same seed, separate processes: bit-identical renders (optimize=False keeps shape order)."""
 
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ from svlight.render.errors import HDRFileError
 from svlight.render.panorama import panorama_preview_png, read_hdr, resample_latlong, sunsky_panorama
 
 H, W = 32, 64
-HDRI = Path(__file__).resolve().parents[1].parent / "shared" / "hdri"
+HDRI = Path(__file__).resolve().parents[1] / "data" / "hdri"  # the CC0 demo panoramas shipped in the repo
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -69,8 +69,8 @@ def test_resample_preserves_the_mean_for_any_ratio():
     np.testing.assert_allclose(resample_latlong(img, 7, 11).mean(axis=(0, 1)), img.mean(axis=(0, 1)), rtol=1e-5)
 
 
-@pytest.mark.skipif(not HDRI.is_dir(), reason="shared/hdri not present")
-def test_read_hdr_reads_the_shared_poly_haven_files():
+@pytest.mark.skipif(not HDRI.is_dir(), reason="data/hdri not present")
+def test_read_hdr_reads_the_shipped_poly_haven_files():
     for path in sorted(HDRI.glob("*.hdr"))[:2]:
         data = read_hdr(path, 64, 128)
         assert data.shape == (64, 128, 3) and data.max() > 1.0  # HDR: values above 1

@@ -1,4 +1,4 @@
-"""The horizontal cross joins the DESIGN.md faces seamlessly.
+"""The horizontal cross joins the docs/conventions.md faces seamlessly.
 
 Neighbours across every seam of the cross are neighbours on the sphere.
 """

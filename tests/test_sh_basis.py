@@ -1,4 +1,4 @@
-"""SH basis: orthonormality, the DESIGN.md §6 scipy relation, Dr.Jit agreement, index helpers."""
+"""SH basis: orthonormality, the scipy relation of docs/conventions.md, Dr.Jit agreement, index helpers."""
 
 import math
 

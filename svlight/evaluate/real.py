@@ -15,10 +15,10 @@ Folder layout (one sub-folder per scene; names are free)::
 
 - ``u``, ``v``: pixel column / row of the probe in the photograph, from its top-left corner.
 - ``probe``: an EXR/HDR file (relative to the scene folder) holding linear radiance, **in the
-  camera's axes** (x image right, y image up, z backward: the probe frame of DESIGN.md §6; rotate a
+  camera's axes** (x image right, y image up, z backward: the probe frame of docs/conventions.md; rotate a
   chrome-ball or panorama capture into it first, as the paper does), either
   - a **cubemap** strip ``N × 6N``: the faces side by side in the order +X, −X, +Y, −Y, +Z, −Z,
-    each as its 90° camera sees it (DESIGN.md table; what the batch sensor renders), or
+    each as its 90° camera sees it (the face table of docs/conventions.md; what the batch sensor renders), or
   - a **latlong** map ``H × 2H`` in Mitsuba's envmap parameterisation
     (``svlight.geometry.cubemap.latlong_directions``: row 0 up, column 0 looking along −z).
 - ``format`` (optional): ``"cubemap"`` or ``"latlong"``; by default 6:1 means cubemap, 2:1 latlong.

@@ -1,4 +1,4 @@
-"""Cubemap and latlong geometry shared by rendering and SH fitting (DESIGN.md §6).
+"""Cubemap and latlong geometry shared by rendering and SH fitting (docs/conventions.md).
 
 Cubemaps are arrays ``[6, N, N, C]`` with faces +X, -X, +Y, -Y, +Z, -Z of the probe
 frame (x = image right, y = image up, z = backward). Each face is what a 90° pinhole

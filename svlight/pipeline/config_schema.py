@@ -1,4 +1,4 @@
-"""Typed configuration sections: every paper parameter is a named default (DESIGN.md §1).
+"""Typed configuration sections: every paper parameter is a named default (Garon et al. 2019).
 
 Field metadata:
 - ``range``: inclusive (low, high) bounds for a number, or for both ends of a (low, high) pair;
@@ -148,7 +148,7 @@ class CameraRenderConfig:
     height: int = opt(480, range=(8, 8192))
     spp: int = opt(512, range=(1, 1 << 20))
     integrator: str = opt("path", choices=("path", "bdpt"))
-    max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
+    max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (a fixed 8 loses 2-3% of the energy in a closed bright room)")
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """Running one unit where it is scheduled: call the stage, then commit its manifest rows.
 
 Arrays are written by the stage (to their key-named location) before the rows; the part
-file is written last and atomically, so a unit with a row is done (DESIGN.md §3).
+file is written last and atomically, so a unit with a row is done (docs/pipeline.md, the unit contract).
 """
 
 from __future__ import annotations

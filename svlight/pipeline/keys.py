@@ -1,4 +1,4 @@
-"""Content-addressed unit keys and the seeds derived from them (DESIGN.md §3)."""
+"""Content-addressed unit keys and the seeds derived from them (docs/pipeline.md, the unit contract)."""
 
 from __future__ import annotations
 

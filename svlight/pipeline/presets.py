@@ -1,6 +1,6 @@
 """Named presets: overrides on top of the paper defaults in ``config_schema``.
 
-- ``paper``: the paper's settings (DESIGN.md §1), unchanged.
+- ``paper``: the paper's settings (Garon et al. 2019, §3–4), unchanged.
 - ``demo``: a laptop-sized build: a handful of procedural houses at reduced resolution and spp.
 - ``smoke``: the CI smoke build: the 2-room house through the mesh path at tiny sizes.
 """

@@ -1,4 +1,4 @@
-"""Stage declarations and the contexts a stage's ``plan`` and ``run`` receive (DESIGN.md §3).
+"""Stage declarations and the contexts a stage's ``plan`` and ``run`` receive (docs/pipeline.md, the unit contract).
 
 A stage is declared once: name, version, inputs (upstream stages), the config sections it
 reads, its unit of work, its output columns, and two functions:

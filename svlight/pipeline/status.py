@@ -1,4 +1,4 @@
-"""Unit statuses (DESIGN.md §3)."""
+"""Unit statuses: ok, rejected (an expected outcome with a reason), failed (retryable)."""
 
 from __future__ import annotations
 

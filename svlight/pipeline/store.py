@@ -1,4 +1,4 @@
-"""The build root: a local path or an fsspec URL holding manifests and Zarr v3 arrays (DESIGN.md §4).
+"""The build root: a local path or an fsspec URL holding manifests and Zarr v3 arrays (docs/pipeline.md, storage layout).
 
 Layout under the root::
 

@@ -14,7 +14,7 @@ CAMERA_AOVS = "albedo:albedo,depth:depth,normal:sh_normal"
 def integrator_dict(name: str = "path", max_depth: int = -1) -> dict[str, Any]:
     """Mitsuba integrator dict; "bdpt" is registered from ``svlight.render.bdpt`` on first use.
 
-    ``max_depth=-1`` means unbounded paths ended by Russian roulette (DESIGN.md §7).
+    ``max_depth=-1`` means unbounded paths ended by Russian roulette (a fixed 8 loses 2–3% of the energy in a closed bright room).
     """
     if name not in INTEGRATORS:
         raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")

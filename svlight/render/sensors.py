@@ -1,4 +1,4 @@
-"""Camera model and Mitsuba sensor dicts: the scene camera and cubemap probes (DESIGN.md §6).
+"""Camera model and Mitsuba sensor dicts: the scene camera and cubemap probes (docs/conventions.md).
 
 Camera frame = probe frame: a 3x3 matrix whose columns are the camera's x (image right),
 y (image up) and z (backward; the camera looks along -z) axes in world coordinates.
@@ -72,7 +72,7 @@ def view_to_world(
 
 
 def film_dict(width: int, height: int) -> dict[str, Any]:
-    """HDR RGB film with a box filter: no leakage across pixels or batch faces (DESIGN.md §7)."""
+    """HDR RGB film with a box filter: no leakage across pixels or batch faces: the default gaussian leaks across faces."""
     return {
         "type": "hdrfilm",
         "width": int(width),
@@ -136,7 +136,7 @@ def pixel_directions(
 
 
 def cubemap_sensor(position: np.ndarray, frame: np.ndarray, n: int, spp: int, seed: int = 0) -> dict[str, Any]:
-    """A ``batch`` sensor of the 6 cube faces of a probe (90° pinholes, DESIGN.md §6 face table).
+    """A ``batch`` sensor of the 6 cube faces of a probe (90° pinholes, the face table of docs/conventions.md).
 
     Its film is ``n`` high and ``6n`` wide, faces side by side in the order +X, -X, +Y, -Y,
     +Z, -Z of the probe frame ``frame`` (columns = probe axes in world); see ``film_to_cubemap``.

@@ -1,4 +1,4 @@
-"""Choosing and activating the Mitsuba variant (DESIGN.md §7).
+"""Choosing and activating the Mitsuba variant (libLLVM >= 16 for llvm_ad_rgb; see README, set-up).
 
 The LLVM backend aborts the whole process when libLLVM is too old (14/15), so a backend
 is probed once per process in a subprocess before it is used here.

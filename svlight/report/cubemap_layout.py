@@ -1,6 +1,6 @@
 """Cubemaps ``[6, N, N, ...]`` laid out as a horizontal cross image ``[3N, 4N, ...]``.
 
-With the DESIGN.md §6 face orientations the faces join without rotation or flips in
+With the face orientations of docs/conventions.md the faces join without rotation or flips in
 this cross (the camera's own view, −Z, in the middle of the band)::
 
             +Y

@@ -1,6 +1,6 @@
 """Spherical harmonics toolkit: basis, fitting, reconstruction, transforms, irradiance.
 
-Conventions (DESIGN.md §6): real orthonormal SH with the Condon–Shortley phase, equal to
+Conventions (docs/conventions.md): real orthonormal SH with the Condon–Shortley phase, equal to
 Dr.Jit's ``dr.sh_eval``; index k = l(l+1) + m; directions in the probe frame. Array
 layouts and the ``channels`` rule: ``svlight.sh.layout``.
 """

@@ -1,4 +1,4 @@
-"""Real orthonormal spherical harmonics with the Condon–Shortley phase (DESIGN.md §6).
+"""Real orthonormal spherical harmonics with the Condon–Shortley phase (docs/conventions.md).
 
 Same basis as Dr.Jit's ``dr.sh_eval`` (Sloan 2013): index ``k = l(l+1) + m``; with
 θ = acos z and φ = atan2(y, x), ``Y_l0 = N_l0 P_l^0(z)``,

@@ -1,4 +1,4 @@
-"""Fitting SH coefficients to cubemaps and latlong maps, and the fit residual (DESIGN.md §6).
+"""Fitting SH coefficients to cubemaps and latlong maps, and the fit residual (docs/conventions.md).
 
 Coefficients are ``Σ_texels L(ω)·Y_k(ω)·Δω`` with exact per-texel solid angles: a
 quadrature of ``∫ L Y_k dω`` on the texel grid, not a least-squares fit. Layouts and the
