@@ -40,8 +40,9 @@ def test_presets_load_and_round_trip(name: str) -> None:
     assert config_from_dict(doc) == cfg
 
 
-def test_paper_preset_is_the_schema_defaults() -> None:
-    assert preset_config("paper") == Config()
+def test_paper_preset_differs_from_the_defaults_only_in_render_cost() -> None:
+    # the defaults denoise camera images and sample probes adaptively; the paper preset does neither
+    assert set(_leaves(PRESETS["paper"])) == {"camera_render.spp", "camera_render.denoise", "probes.sampling"}
 
 
 def _leaves(d: dict, prefix: str = "") -> dict:
@@ -51,7 +52,7 @@ def _leaves(d: dict, prefix: str = "") -> dict:
     return out
 
 
-@pytest.mark.parametrize("name", sorted(set(PRESETS) - {"paper"}))
+@pytest.mark.parametrize("name", sorted(PRESETS))
 def test_preset_overrides_what_it_names_and_nothing_else(name: str) -> None:
     cfg, paper = _leaves(config_to_dict(preset_config(name))), _leaves(config_to_dict(Config()))
     overrides = _leaves(PRESETS[name])

@@ -103,9 +103,15 @@ class CamerasConfig:
 class CameraRenderConfig:
     width: int = opt(640, range=(8, 8192))
     height: int = opt(480, range=(8, 8192))
-    spp: int = opt(512, range=(1, 1 << 20))
+    spp: int = opt(128, range=(1, 1 << 20),
+                   doc="RGB samples per pixel; 128 denoised matches the paper's 512 noisy in relative MSE "
+                       "(docs/render_calibration.md); the paper preset keeps 512")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
+    denoise: str = opt("oidn", choices=("oidn", "none"),
+                       doc="Open Image Denoise (HDR, albedo + normal AOVs) on the RGB image; 'none' keeps it raw")
+    keep_raw: bool = opt(True, doc="also store the noisy image as 'rgb_raw' when the image is denoised")
+    aov_spp: int = opt(64, range=(1, 1 << 16), doc="samples per pixel of the albedo/depth/normal pass")
 
 
 @dataclass
@@ -118,9 +124,19 @@ class ProbeSamplingConfig:
 @dataclass
 class ProbesConfig:
     face_size: int = opt(64, range=(2, 4096))
-    spp: int = opt(1024, range=(1, 1 << 20))
+    spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024))
+    sampling: str = opt("adaptive", choices=("fixed", "adaptive"),
+                        doc="'adaptive': rounds of round_spp until the SH coefficients' estimated relative error "
+                            "is within tol_l2 and tol_l5 (or max_spp); the paper preset keeps 'fixed'")
+    round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
+    min_rounds: int = opt(4, range=(2, 1 << 16), doc="adaptive: rounds before the error estimate is trusted")
+    max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")
+    tol_l2: float = opt(0.005, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 2 to reach (docs/render_calibration.md)")
+    tol_l5: float = opt(0.01, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 5 to reach (docs/render_calibration.md)")
     far_m: float = opt(20.0, range=(0.1, 1e5), doc="depth given to texels that see no surface")
 
 

@@ -5,11 +5,17 @@ the scene camera's frame, DESIGN.md §6). The light cubemap is one render of a `
 sensor of the 6 faces; the depth cubemap is ray-cast through the texel centres, so it is
 noise-free: the distance in metres along each texel direction, ``far`` where nothing is hit
 (e.g. through a window).
+
+Light is rendered at a fixed spp (``render_probes``), or adaptively (``render_probes_adaptive``):
+in rounds of a few spp with distinct seeds until the SH coefficients' estimated relative
+error is within tolerance (``svlight.render.sh_convergence``); the cubemap is the mean of
+the rounds.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import mitsuba as mi
@@ -21,7 +27,9 @@ from svlight.render.integrators import integrator_dict
 from svlight.render.raycast import cast_rays
 from svlight.render.scene_builder import build_scene
 from svlight.render.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
+from svlight.render.sh_convergence import StopRule, round_seed
 from svlight.scenes.record import SceneRecord
+from svlight.sh.projection import project_cubemap
 
 DEFAULT_FAR_M = 20.0
 
@@ -62,6 +70,53 @@ def render_probe(
     return light, probe_depth(scene, position, frame, n, far)
 
 
+@dataclass(frozen=True)
+class AdaptiveLight:
+    """An adaptively sampled light cubemap with the samples it took and its estimated SH errors."""
+
+    light: np.ndarray  # [6, n, n, 3] float32, the mean of the rounds
+    spp: int
+    rounds: int
+    error_l2: float  # estimated relative L2 error of the SH coefficients of degrees <= 2
+    error_l5: float  # ... of degrees <= rule.lmax
+    converged: bool  # both errors within tolerance (False: stopped at max_spp)
+
+
+def render_cubemap_adaptive(
+    scene: mi.Scene, sensor: mi.Sensor | int, seed: int, rule: StopRule, integrator: mi.Integrator | None = None
+) -> AdaptiveLight:
+    """Render rounds of ``rule.round_spp`` (seeds ``round_seed(seed, r)``) until ``rule.done``."""
+    total = None  # float64 sum of the rounds' cubemaps
+    coeffs: list[np.ndarray] = []
+    while not rule.done(np.asarray(coeffs)):
+        light = _round(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
+        total = light.astype(np.float64) if total is None else total + light
+        coeffs.append(project_cubemap(light, rule.lmax))
+    rounds = len(coeffs)
+    e2, e5 = rule.errors(np.asarray(coeffs))
+    return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
+                         bool(e2 <= rule.tol_l2 and e5 <= rule.tol_l5))
+
+
+def _round(scene: mi.Scene, sensor: mi.Sensor | int, spp: int, mi_seed: int,
+           integrator: mi.Integrator | None) -> np.ndarray:
+    img = mi.render(scene, sensor=sensor, integrator=integrator, seed=mi_seed, spp=int(spp))
+    return check_finite("probe light", film_to_cubemap(np.asarray(img, np.float32)[..., :3]))
+
+
+def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
+                 seeds: Sequence[int], integrator: str, max_depth: int, emission_scale: np.ndarray | None,
+                 removed: Iterable[int], environment: dict[str, Any] | None) -> mi.Scene:
+    return build_scene(
+        record,
+        emission_scale=emission_scale,
+        removed=removed,
+        environment=environment,
+        integrator=integrator_dict(integrator, max_depth),
+        sensors=[cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)],
+    )
+
+
 def render_probes(
     record: SceneRecord,
     probes: Sequence[tuple[np.ndarray, np.ndarray]],
@@ -82,16 +137,32 @@ def render_probes(
     from which probe i gets ``seed + i``.
     """
     seeds = expand_seeds(seed, len(probes))
-    sensors = [cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)]
-    scene = build_scene(
-        record,
-        emission_scale=emission_scale,
-        removed=removed,
-        environment=environment,
-        integrator=integrator_dict(integrator, max_depth),
-        sensors=sensors,
-    )
+    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, emission_scale, removed, environment)
     return [
         (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
+        for i, ((p, f), s) in enumerate(zip(probes, seeds))
+    ]
+
+
+def render_probes_adaptive(
+    record: SceneRecord,
+    probes: Sequence[tuple[np.ndarray, np.ndarray]],
+    rule: StopRule,
+    *,
+    n: int = 64,
+    seed: int | Sequence[int] = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+) -> list[tuple[AdaptiveLight, np.ndarray]]:
+    """Like ``render_probes``, each light sampled until ``rule`` stops it: ``[(AdaptiveLight, depth), ...]``."""
+    seeds = expand_seeds(seed, len(probes))
+    scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, emission_scale, removed,
+                         environment)
+    return [
+        (render_cubemap_adaptive(scene, i, s, rule), probe_depth(scene, p, f, n, far))
         for i, ((p, f), s) in enumerate(zip(probes, seeds))
     ]

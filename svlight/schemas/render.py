@@ -51,10 +51,15 @@ RENDER_CAMERA_FIELDS = pa.schema([
     pa.field("width", pa.int32()),
     pa.field("height", pa.int32()),
     pa.field("spp", pa.int32()),
+    pa.field("aov_spp", pa.int32()),
     pa.field("integrator", pa.string()),
-    pa.field("median_luminance", pa.float32()),
+    pa.field("median_luminance", pa.float32()),  # of the stored (denoised where it ran) image
     pa.field("clamped_pixels", pa.int64()),  # values above float16's range, clamped when stored
+    pa.field("denoiser", pa.string()),  # e.g. "oidn 2.5.1 cpu"; "" when the image is not denoised
+    pa.field("denoise_skipped", pa.string()),  # why denoising asked for did not run; "" otherwise
+    pa.field("raw_stored", pa.bool_()),  # the noisy image is kept as array "rgb_raw"
     undigested("render_s", pa.float64()),
+    undigested("denoise_s", pa.float64()),
 ])
 
 PROBE_SAMPLING_FIELDS = pa.schema([
@@ -77,7 +82,11 @@ RENDER_PROBES_FIELDS = pa.schema([
     pa.field("image_id", pa.string()),
     pa.field("index", pa.int32()),  # row in this unit's light/depth arrays
     pa.field("face_size", pa.int32()),
-    pa.field("spp", pa.int32()),
+    pa.field("spp", pa.int32()),  # samples per texel used (adaptive: rounds x round_spp)
+    pa.field("sampling", pa.string()),  # "fixed" | "adaptive"
+    pa.field("sh_error_l2", pa.float32()),  # adaptive: estimated relative L2 error of SH degrees <= 2; NaN if fixed
+    pa.field("sh_error_l5", pa.float32()),  # ... of degrees <= 5
+    pa.field("converged", pa.bool_()),  # adaptive: within both tolerances (False: stopped at max_spp)
     pa.field("integrator", pa.string()),
     pa.field("mean_intensity", pa.float32()),
     pa.field("depth_min", pa.float32()),

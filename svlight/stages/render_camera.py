@@ -38,33 +38,46 @@ def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.render.camera_render import render_camera
+    from svlight.render.denoise import denoise, device_for_variant
     from svlight.render.variant import activate, choose_variant
 
     cfg = ctx.config.camera_render
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    variant = activate(choose_variant(ctx.config.render.variant), ctx.threads)
     inputs = load_scene_inputs(ctx, ctx.params["keys"])
     t0 = time.perf_counter()
     out = render_camera(inputs.record, ctx.params["pose"], width=cfg.width, height=cfg.height, spp=cfg.spp,
                         seed=ctx.seed("camera"), integrator=cfg.integrator, max_depth=cfg.max_depth,
                         emission_scale=inputs.emission_scale, removed=inputs.removed,
-                        environment=inputs.environment)
+                        environment=inputs.environment, aov_spp=cfg.aov_spp)
     seconds = time.perf_counter() - t0
-    rgb, clamped = to_half(out["rgb"])
-    ctx.write_arrays({"rgb": rgb[None], "albedo": out["albedo"].astype(np.float16)[None],
-                      "depth": out["depth"].astype(np.float32)[None],
-                      "normal": out["normal"].astype(np.float16)[None]},
-                     {"pose": ctx.params["pose"]})
+    arrays = {"albedo": out["albedo"].astype(np.float16)[None], "depth": out["depth"].astype(np.float32)[None],
+              "normal": out["normal"].astype(np.float16)[None]}
+    denoiser, skipped, denoise_s, raw_clamped = "", "", 0.0, 0
+    rgb = out["rgb"]
+    if cfg.denoise == "oidn":
+        result = denoise(out["rgb"], out["albedo"], out["normal"], device=device_for_variant(variant),
+                         threads=ctx.threads)
+        denoiser, skipped, denoise_s = result.denoiser, result.skipped, result.seconds
+        if result.rgb is not None:
+            rgb = np.maximum(result.rgb, 0.0)  # OIDN can undershoot by ~1e-7 next to black pixels
+            if cfg.keep_raw:
+                raw, raw_clamped = to_half(out["rgb"])
+                arrays["rgb_raw"] = raw[None]
+    half, clamped = to_half(rgb)
+    arrays["rgb"] = half[None]
+    ctx.write_arrays(arrays, {"pose": ctx.params["pose"]})
     return [{
         "image_id": ctx.unit_id, "scene_id": ctx.params["scene_id"], "house_id": ctx.params["house_id"],
-        "width": cfg.width, "height": cfg.height, "spp": cfg.spp, "integrator": cfg.integrator,
-        "median_luminance": float(np.median(luminance(out["rgb"]))), "clamped_pixels": clamped,
-        "render_s": seconds,
+        "width": cfg.width, "height": cfg.height, "spp": cfg.spp, "aov_spp": cfg.aov_spp,
+        "integrator": cfg.integrator, "median_luminance": float(np.median(luminance(rgb))),
+        "clamped_pixels": clamped + raw_clamped, "denoiser": denoiser if not skipped else "",
+        "denoise_skipped": skipped, "raw_stored": "rgb_raw" in arrays, "render_s": seconds, "denoise_s": denoise_s,
     }]
 
 
 STAGE = Stage(
     name="render_camera",
-    version=1,
+    version=2,
     inputs=("cameras", "lights"),
     config=("camera_render",),
     unit="camera",
@@ -72,5 +85,5 @@ STAGE = Stage(
     plan=plan,
     run=run,
     renders=True,
-    doc="HDR RGB (float16), albedo, depth and shading normal per camera",
+    doc="HDR RGB (float16; denoised, raw beside it), albedo, depth and shading normal per camera",
 )

@@ -34,8 +34,9 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.probe_render import render_probes
+    from svlight.render.probe_render import render_probes, render_probes_adaptive
     from svlight.render.sensors import pose_frame
+    from svlight.render.sh_convergence import StopRule
     from svlight.render.variant import activate, choose_variant
 
     cfg = ctx.config.probes
@@ -45,11 +46,19 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     frame = pose_frame(pose)  # probe axes = camera axes (translation only)
     probes = [(np.asarray(pos, np.float64), frame) for _, pos in ctx.params["probes"]]
     seeds = [ctx.seed("probe", pid) for pid, _ in ctx.params["probes"]]
+    scene_args = dict(n=cfg.face_size, seed=seeds, integrator=cfg.integrator, max_depth=cfg.max_depth,
+                      far=cfg.far_m, emission_scale=inputs.emission_scale, removed=inputs.removed,
+                      environment=inputs.environment)
     t0 = time.perf_counter()
-    out = render_probes(inputs.record, probes, n=cfg.face_size, spp=cfg.spp, seed=seeds,
-                        integrator=cfg.integrator, max_depth=cfg.max_depth, far=cfg.far_m,
-                        emission_scale=inputs.emission_scale, removed=inputs.removed,
-                        environment=inputs.environment)
+    if cfg.sampling == "adaptive":
+        rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,
+                        tol_l2=cfg.tol_l2, tol_l5=cfg.tol_l5)
+        adaptive = render_probes_adaptive(inputs.record, probes, rule, **scene_args)
+        out = [(a.light, depth) for a, depth in adaptive]
+        stats = [(a.spp, a.error_l2, a.error_l5, a.converged) for a, _ in adaptive]
+    else:
+        out = render_probes(inputs.record, probes, spp=cfg.spp, **scene_args)
+        stats = [(cfg.spp, float("nan"), float("nan"), True)] * len(out)
     seconds = (time.perf_counter() - t0) / max(1, len(probes))
     light = np.stack([o[0] for o in out]).astype(np.float32)
     depth = np.stack([o[1] for o in out]).astype(np.float32)
@@ -59,9 +68,11 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     ctx.write_arrays({"light": light, "depth": depth})
     rows = []
     for i, (pid, _) in enumerate(ctx.params["probes"]):
+        spp, err_l2, err_l5, converged = stats[i]
         rows.append({
             "item_id": pid, "probe_id": pid, "image_id": ctx.unit_id, "index": i, "face_size": cfg.face_size,
-            "spp": cfg.spp, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
+            "spp": spp, "sampling": cfg.sampling, "sh_error_l2": err_l2, "sh_error_l5": err_l5,
+            "converged": converged, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
             "depth_min": float(depth[i].min()), "far_fraction": float(np.mean(depth[i] >= cfg.far_m)),
             "render_s": seconds,
         })
@@ -70,7 +81,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="render_probes",
-    version=1,
+    version=2,
     inputs=("probe_sampling", "render_camera", "lights"),
     config=("probes",),
     unit="image (its probes)",
