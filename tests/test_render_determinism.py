@@ -1,4 +1,5 @@
-"""Same seed, separate processes: bit-identical renders (DESIGN.md §3, optimize=False)."""
+"""Same seed, separate processes: bit-identical renders, adaptive probes and denoised images (DESIGN.md §3,
+optimize=False)."""
 
 from __future__ import annotations
 
@@ -22,7 +23,15 @@ _SCRIPT = textwrap.dedent(
     pose = {{"origin": [4.0, 1.5, 3.5], "target": [1.0, 1.0, 1.0], "up": [0, 1, 0], "fov_deg": 60.0}}
     cam = render_camera(room, pose, width=24, height=18, spp={spp}, seed={seed})
     (light, depth), = render_probes(room, [(np.array([2.0, 1.2, 2.0]), tilted_frame())], n=8, spp={spp}, seed={seed})
-    np.savez(sys.argv[1], light=light, probe_depth=depth, **cam)
+    from svlight.render.denoise import denoise
+    from svlight.render.probe_render import render_probes_adaptive
+    from svlight.render.sh_convergence import StopRule
+    rule = StopRule(round_spp=4, min_rounds=2, max_spp=64, tol_l2=0.02, tol_l5=0.05)
+    (adaptive, _), = render_probes_adaptive(room, [(np.array([2.0, 1.2, 2.0]), tilted_frame())], rule, n=8,
+                                            seed={seed})
+    denoised = denoise(cam["rgb"], cam["albedo"], cam["normal"]).rgb
+    np.savez(sys.argv[1], light=light, probe_depth=depth, adaptive_light=adaptive.light,
+             adaptive_stats=np.array([adaptive.spp, adaptive.error_l2, adaptive.error_l5]), denoised=denoised, **cam)
     """
 )
 
@@ -38,8 +47,10 @@ def test_two_processes_same_seed_give_bit_identical_arrays(tmp_path):
     a = _render_in_subprocess(tmp_path / "a.npz", seed=77)
     b = _render_in_subprocess(tmp_path / "b.npz", seed=77)
     c = _render_in_subprocess(tmp_path / "c.npz", seed=78)
-    assert sorted(a) == ["albedo", "depth", "light", "normal", "probe_depth", "rgb"]
+    assert sorted(a) == ["adaptive_light", "adaptive_stats", "albedo", "denoised", "depth", "light", "normal",
+                         "probe_depth", "rgb"]
     for key in a:
         assert a[key].tobytes() == b[key].tobytes(), key
     assert not np.array_equal(a["light"], c["light"])  # the seed does reach the sampler
     assert not np.array_equal(a["rgb"], c["rgb"])
+    assert not np.array_equal(a["adaptive_light"], c["adaptive_light"])

@@ -1,4 +1,5 @@
-"""Probe light and depth cubemaps: furnace test, analytic depth, one-load rendering of 4 probes."""
+"""Probe light and depth cubemaps: furnace test, analytic depth, one-load rendering of 4 probes,
+adaptive (SH-converged) sampling."""
 
 from __future__ import annotations
 
@@ -8,8 +9,12 @@ from render_scenes import box_room, lit_room, tilted_frame, use_render_variant
 
 from svlight.geometry.cubemap import texel_directions, texel_solid_angles
 from svlight.render.errors import RenderError
-from svlight.render.probe_render import probe_depth, render_probe, render_probes
+from svlight.render.probe_render import (probe_depth, render_cubemap, render_cubemap_adaptive, render_probe,
+                                         render_probes, render_probes_adaptive)
 from svlight.render.scene_builder import build_scene
+from svlight.render.sensors import cubemap_sensor
+from svlight.render.sh_convergence import StopRule, round_seed
+from svlight.sh.projection import project_cubemap
 
 LO, HI = np.array([0.0, 0.0, 0.0]), np.array([4.0, 2.6, 3.0])
 
@@ -80,3 +85,38 @@ def test_nan_in_a_render_is_a_render_error(monkeypatch):
     monkeypatch.setattr(mi, "render", lambda *a, **k: np.asarray(real(*a, **k)) * np.nan)
     with pytest.raises(RenderError, match="NaN/Inf in probe light"):
         render_probe(build_scene(box_room(LO, HI, emission=(1, 1, 1))), [1, 1, 1], np.eye(3), n=4, spp=1)
+
+
+def _lit_scene(n=8):
+    return build_scene(lit_room(20.0), sensors=[cubemap_sensor([2.0, 1.2, 2.0], tilted_frame(), n, 8, 0)])
+
+
+def test_adaptive_probe_stops_at_tolerance_and_records_spp_and_error():
+    scene = _lit_scene()
+    rule = StopRule(round_spp=8, min_rounds=3, max_spp=512, tol_l2=0.02, tol_l5=0.04)
+    got = render_cubemap_adaptive(scene, 0, seed=5, rule=rule)
+    assert got.converged and got.error_l2 <= 0.02 and got.error_l5 <= 0.04
+    assert got.spp == 8 * got.rounds and 3 <= got.rounds < 64
+    # the rounds' mean is the estimate: the same rounds rendered one by one give the same cubemap
+    rounds = [render_cubemap(scene, 0, 8, round_seed(5, r)) for r in range(got.rounds)]
+    np.testing.assert_array_equal(got.light, (np.sum(np.asarray(rounds, np.float64), axis=0) / got.rounds)
+                                  .astype(np.float32))
+    # and the reported error is an honest one: an 8x longer render agrees within ~3 standard errors
+    ref = project_cubemap(render_cubemap(scene, 0, 8 * got.spp, 99), 5)
+    err = np.linalg.norm(project_cubemap(got.light, 5) - ref) / np.linalg.norm(ref)
+    assert err < 3.0 * got.error_l5
+
+
+def test_adaptive_probe_stops_at_max_spp_when_the_tolerance_is_out_of_reach():
+    got = render_cubemap_adaptive(_lit_scene(), 0, seed=5, rule=StopRule(round_spp=4, min_rounds=2, max_spp=16,
+                                                                         tol_l2=1e-6, tol_l5=1e-6))
+    assert not got.converged and got.spp == 16 and got.rounds == 4 and got.error_l5 > 1e-6
+
+
+def test_adaptive_furnace_gives_le_over_one_minus_rho():
+    room = box_room(LO, HI, reflectance=(0.5,) * 3, emission=(0.7,) * 3)
+    rule = StopRule(round_spp=8, min_rounds=2, max_spp=256, tol_l2=0.01, tol_l5=0.02)
+    (got, depth), = render_probes_adaptive(room, [(np.array([1.1, 0.9, 2.2]), tilted_frame())], rule, n=8, seed=2)
+    weights = texel_solid_angles(8)[..., None]
+    assert float((got.light * weights).sum() / (weights.sum() * 3)) == pytest.approx(1.4, rel=0.015)
+    assert depth.shape == (6, 8, 8) and got.light.shape == (6, 8, 8, 3)
