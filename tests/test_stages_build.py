@@ -64,6 +64,37 @@ def test_images_and_probes_are_physical(smoke_root: Path) -> None:
     assert (depth[depth < 20.0] <= extent + 1e-3).all()
 
 
+def test_camera_images_are_denoised_with_the_raw_image_kept(smoke_root: Path) -> None:
+    store = Store(str(smoke_root))
+    for img in current_table(store, "render_camera").to_pylist():
+        assert img["denoiser"].startswith("oidn 2.5") and img["denoise_skipped"] == "" and img["raw_stored"]
+        arr = store.read_arrays(img["array_path"])
+        assert arr["rgb_raw"].shape == arr["rgb"].shape and not np.array_equal(arr["rgb_raw"], arr["rgb"])
+
+
+def test_adaptive_probes_record_their_spp_and_error(smoke_root: Path) -> None:
+    cfg = _cfg(smoke_root).probes
+    for p in current_table(Store(str(smoke_root)), "render_probes").to_pylist():
+        assert p["sampling"] == "adaptive" and p["spp"] % cfg.round_spp == 0
+        assert cfg.min_rounds * cfg.round_spp <= p["spp"] <= cfg.max_spp
+        assert np.isfinite(p["sh_error_l2"]) and np.isfinite(p["sh_error_l5"])
+        if p["converged"]:
+            assert p["sh_error_l2"] <= cfg.tol_l2 and p["sh_error_l5"] <= cfg.tol_l5
+        else:
+            assert p["spp"] == cfg.max_spp
+
+
+def test_a_denoiser_that_cannot_load_is_recorded_and_the_build_goes_on(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.setitem(sys.modules, "pyoidn", None)  # `import pyoidn` fails in this (sync) build
+    root = tmp_path / "root"
+    report = run_build(_cfg(root), str(root), BuildOptions(cluster="sync", until="render_camera"))
+    assert report.exit_code == 0, [s.failures for s in report.stages]
+    store = Store(str(root))
+    for img in current_table(store, "render_camera").to_pylist():
+        assert img["denoiser"] == "" and img["denoise_skipped"].startswith("pyoidn unavailable:")
+        assert not img["raw_stored"] and "rgb_raw" not in store.read_arrays(img["array_path"])
+
+
 def test_probe_positions_follow_the_camera_facing_normal(smoke_root: Path) -> None:
     store = Store(str(smoke_root))
     for row in current_table(store, "probe_sampling").to_pylist():
