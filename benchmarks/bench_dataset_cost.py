@@ -175,7 +175,7 @@ def main() -> None:
     cam_cfg, probe_cfg = CameraRenderConfig(), ProbesConfig()
     k = PAPER_FACE / face
     rule = StopRule(round_spp=probe_cfg.round_spp, min_rounds=probe_cfg.min_rounds, max_spp=probe_cfg.max_spp,
-                    tol_l2=probe_cfg.tol_l2 * k, tol_l5=probe_cfg.tol_l5 * k)
+                    tol_l2=probe_cfg.tol_l2 * k, tol_l5=probe_cfg.tol_l5 * k, confidence=probe_cfg.confidence)
     print(f"camera {w}x{hgt}: (a) 512 spp raw, (b) {cam_cfg.spp} spp + OIDN (AOVs {cam_cfg.aov_spp} spp), "
           f"reference {args.camera_ref_spp} spp; probes 6x{face}^2: (a) 1,024 spp, (b) adaptive rounds of "
           f"{rule.round_spp}, tol l<=2 {rule.tol_l2:.4f} l<=5 {rule.tol_l5:.4f} (config x {k:g}), max "

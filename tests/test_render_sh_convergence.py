@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from svlight.render.sh_convergence import StopRule, relative_error, round_seed
+from svlight.render.sh_convergence import StopRule, error_bound, relative_error, round_seed
 
 
 def test_estimated_error_matches_the_actual_error_of_the_mean():
@@ -48,3 +48,17 @@ def test_stop_rule_waits_for_min_rounds_then_for_both_tolerances_or_max_spp():
 def test_stop_rule_rejects_impossible_settings():
     with pytest.raises(ValueError, match="max_spp >= round_spp \\* min_rounds"):
         StopRule(round_spp=32, min_rounds=4, max_spp=64)
+
+
+def test_the_95_percent_bound_holds_for_95_percent_of_estimates_where_the_rms_does_not():
+    rng = np.random.default_rng(1)
+    truth = rng.normal(size=(36, 3))
+    scale = np.where(np.arange(36) < 4, 1.0, 0.1)[:, None]  # a few coefficients dominate the error
+    rounds, bound_ok, rms_ok = 6, [], []
+    for _ in range(400):
+        draws = truth + 0.2 * scale * rng.standard_normal((rounds, 36, 3))
+        actual = np.linalg.norm(draws.mean(axis=0) - truth) / np.linalg.norm(truth)
+        bound_ok.append(actual <= error_bound(draws, 5, 0.95))
+        rms_ok.append(actual <= relative_error(draws, 5))
+    assert 0.9 <= np.mean(bound_ok) <= 0.995
+    assert np.mean(rms_ok) < 0.8

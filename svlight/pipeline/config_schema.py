@@ -133,10 +133,15 @@ class ProbesConfig:
     round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
     min_rounds: int = opt(4, range=(2, 1 << 16), doc="adaptive: rounds before the error estimate is trusted")
     max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")
-    tol_l2: float = opt(0.005, range=(1e-6, 1.0),
-                        doc="adaptive: relative L2 error of SH degrees <= 2 to reach (docs/render_calibration.md)")
-    tol_l5: float = opt(0.01, range=(1e-6, 1.0),
-                        doc="adaptive: relative L2 error of SH degrees <= 5 to reach (docs/render_calibration.md)")
+    tol_l2: float = opt(0.0011, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 2 to reach; 0.0011 is what the paper's "
+                            "fixed 1,024 spp reaches on the median probe (docs/render_calibration.md)")
+    tol_l5: float = opt(0.0020, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 5 to reach; 0.0020 is the paper's "
+                            "median at 1,024 spp (docs/render_calibration.md)")
+    confidence: float = opt(0.95, range=(0.5, 0.999),
+                            doc="adaptive: stop when this quantile of each probe's estimated error is within "
+                                "tolerance (0.5: its median)")
     far_m: float = opt(20.0, range=(0.1, 1e5), doc="depth given to texels that see no surface")
 
 

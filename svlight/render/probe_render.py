@@ -77,9 +77,9 @@ class AdaptiveLight:
     light: np.ndarray  # [6, n, n, 3] float32, the mean of the rounds
     spp: int
     rounds: int
-    error_l2: float  # estimated relative L2 error of the SH coefficients of degrees <= 2
+    error_l2: float  # estimated RMS relative L2 error of the SH coefficients of degrees <= 2
     error_l5: float  # ... of degrees <= rule.lmax
-    converged: bool  # both errors within tolerance (False: stopped at max_spp)
+    converged: bool  # both errors within tolerance at the rule's confidence (False: stopped at max_spp)
 
 
 def render_cubemap_adaptive(
@@ -95,7 +95,7 @@ def render_cubemap_adaptive(
     rounds = len(coeffs)
     e2, e5 = rule.errors(np.asarray(coeffs))
     return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
-                         bool(e2 <= rule.tol_l2 and e5 <= rule.tol_l5))
+                         rule.within(np.asarray(coeffs)))
 
 
 def _round(scene: mi.Scene, sensor: mi.Sensor | int, spp: int, mi_seed: int,

@@ -8,7 +8,13 @@ coefficient's variance. The relative error of degrees ≤ L is then
 
     sqrt(Σ_{l ≤ L, m, c} s²_lmc / R) / sqrt(Σ_{l ≤ L, m, c} mean_lmc²),
 
-the expected relative L2 distance of the estimate from the converged coefficients.
+the root-mean-square relative L2 distance of the estimate from the converged coefficients.
+
+The distance itself scatters around that RMS: its square is a sum of the coefficients'
+squared errors, ~ Σ v_i χ²₁ with v_i their variances. ``error_bound`` gives its ``q``
+quantile from Satterthwaite's approximation (a scaled χ² with ν = (Σ v_i)² / Σ v_i² degrees
+of freedom), so that stopping when the 0.95 bound is within tolerance leaves ~95% of probes
+within it, where stopping on the RMS would leave barely more than half.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.stats import chi2
 
 from svlight.sh.basis import n_coeffs
 
@@ -29,23 +36,35 @@ def round_seed(seed: int, round_index: int) -> int:
     return int(state[0])
 
 
-def relative_error(rounds: np.ndarray, lmax: int) -> float:
-    """Estimated relative L2 error of the mean of ``rounds [R, K, C]`` over degrees ≤ ``lmax`` (inf if R < 2)."""
+def _moments(rounds: np.ndarray, lmax: int) -> tuple[float, np.ndarray]:
+    """(squared norm of the mean, variances of the mean's coefficients) over degrees ≤ ``lmax``."""
     rounds = np.asarray(rounds, np.float64)
     if rounds.ndim != 3:
         raise ValueError(f"rounds must be [R, K, C], got shape {rounds.shape}")
     k = n_coeffs(lmax)
     if rounds.shape[1] < k:
         raise ValueError(f"{rounds.shape[1]} coefficients cannot give degree {lmax} ({k} needed)")
-    r = rounds.shape[0]
-    if r < 2:
-        return float("inf")
     part = rounds[:, :k]
-    mean_sq = float(np.sum(part.mean(axis=0) ** 2))
-    var_of_mean = float(np.sum(part.var(axis=0, ddof=1))) / r
+    return float(np.sum(part.mean(axis=0) ** 2)), part.var(axis=0, ddof=1).ravel() / rounds.shape[0]
+
+
+def relative_error(rounds: np.ndarray, lmax: int) -> float:
+    """Estimated RMS relative L2 error of the mean of ``rounds [R, K, C]`` over degrees ≤ ``lmax`` (inf if R < 2)."""
+    return error_bound(rounds, lmax, None)
+
+
+def error_bound(rounds: np.ndarray, lmax: int, q: float | None = 0.95) -> float:
+    """The ``q`` quantile of the relative L2 error of the mean of ``rounds`` (``None``: its RMS); inf if R < 2."""
+    if np.shape(rounds)[0] < 2:
+        return float("inf")
+    mean_sq, var = _moments(rounds, lmax)
+    total = float(var.sum())
     if mean_sq <= 0.0:
-        return 0.0 if var_of_mean <= 0.0 else float("inf")
-    return float(np.sqrt(var_of_mean / mean_sq))
+        return 0.0 if total <= 0.0 else float("inf")
+    if q is not None and total > 0.0:
+        dof = total**2 / float(np.sum(var**2))
+        total *= float(chi2.ppf(q, dof)) / dof
+    return float(np.sqrt(total / mean_sq))
 
 
 @dataclass(frozen=True)
@@ -58,11 +77,14 @@ class StopRule:
     tol_l2: float = 0.005
     tol_l5: float = 0.01
     lmax: int = 5
+    confidence: float = 0.95  # stop when this quantile of each error is within its tolerance
 
     def __post_init__(self) -> None:
         if self.round_spp < 1 or self.min_rounds < 2 or self.max_spp < self.round_spp * self.min_rounds:
             raise ValueError(f"adaptive probes: need round_spp >= 1, min_rounds >= 2 and max_spp >= "
                              f"round_spp * min_rounds, got {self.round_spp}, {self.min_rounds}, {self.max_spp}")
+        if not 0.0 < self.confidence < 1.0:
+            raise ValueError(f"adaptive probes: confidence must be in (0, 1), got {self.confidence}")
         if self.lmax < 2:
             raise ValueError(f"adaptive probes: lmax must be >= 2, got {self.lmax}")
 
@@ -71,14 +93,16 @@ class StopRule:
         return self.max_spp // self.round_spp
 
     def errors(self, rounds: np.ndarray) -> tuple[float, float]:
-        """(error of degrees ≤ 2, error of degrees ≤ lmax) of the rounds so far."""
+        """Estimated RMS errors (degrees ≤ 2, degrees ≤ lmax) of the rounds so far."""
         return relative_error(rounds, 2), relative_error(rounds, self.lmax)
+
+    def within(self, rounds: np.ndarray) -> bool:
+        """Both errors' ``confidence`` quantiles are within their tolerances."""
+        return (error_bound(rounds, 2, self.confidence) <= self.tol_l2
+                and error_bound(rounds, self.lmax, self.confidence) <= self.tol_l5)
 
     def done(self, rounds: np.ndarray) -> bool:
         n = len(rounds)
         if n >= self.max_rounds:
             return True
-        if n < self.min_rounds:
-            return False
-        e2, e5 = self.errors(rounds)
-        return e2 <= self.tol_l2 and e5 <= self.tol_l5
+        return n >= self.min_rounds and self.within(rounds)

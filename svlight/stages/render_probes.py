@@ -52,7 +52,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     t0 = time.perf_counter()
     if cfg.sampling == "adaptive":
         rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,
-                        tol_l2=cfg.tol_l2, tol_l5=cfg.tol_l5)
+                        tol_l2=cfg.tol_l2, tol_l5=cfg.tol_l5, confidence=cfg.confidence)
         adaptive = render_probes_adaptive(inputs.record, probes, rule, **scene_args)
         out = [(a.light, depth) for a, depth in adaptive]
         stats = [(a.spp, a.error_l2, a.error_l5, a.converged) for a, _ in adaptive]
