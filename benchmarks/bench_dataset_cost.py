@@ -2,24 +2,29 @@
 render settings and (b) the new defaults, measured in the same run against high-spp references.
 
 (a) camera 512 spp, no denoising; probes a fixed 1,024 spp.
-(b) camera ``camera_render.spp`` (default) denoised by OIDN; probes adaptive (``probes.*``).
+(b) the config defaults: camera ``camera_render.spp`` denoised by OIDN; probes ``probes.sampling``
+    (fixed ``probes.spp``, or adaptive with ``probes.tol_*``).
 
-Per image: process CPU-seconds of each setting (Dr.Jit's threads included), camera relative MSE
-(``Σ(x − ref)² / Σ ref²``), probe SH relative L2 error of degrees ≤ 2 and ≤ 5 against the
-reference's coefficients, and the CPU-hours extrapolated to 26,800 images. Errors are measured
-against noisy references, so both settings carry the same reference-noise floor.
+Per image: process CPU-seconds of each setting (Dr.Jit's and OIDN's threads included), camera
+relative MSE (``Σ(x − ref)² / Σ ref²``), probe SH relative L2 error of degrees ≤ 2 and ≤ 5
+against the reference's coefficients, and the CPU-hours extrapolated to 26,800 images. Errors are
+measured against noisy references, so both settings carry the same reference-noise floor. The
+camera is also denoised at the ``--sweep`` spp, to show which spp matches the paper's error.
 
 At reduced size (the default: 320×240 camera, 16² probe faces; ``--paper``: 640×480, 64²)
-the probe tolerances are scaled by 64 / face: an SH coefficient's noise falls as
-1 / sqrt(texels × spp), so a 16² probe at the scaled tolerance needs the spp a 64² probe
-needs at the configured one; costs are extrapolated to paper size by pixel / texel count.
+costs are extrapolated to paper size by pixel / texel count, and probe tolerances are scaled by
+64 / face: an SH coefficient's noise falls as 1 / sqrt(texels × spp), so a 16² probe at the
+scaled tolerance needs the spp a 64² probe needs at the configured one.
 
-    python benchmarks/bench_dataset_cost.py [--houses 5] [--paper] [--camera-houses 3]
-    python benchmarks/bench_dataset_cost.py --calibrate [--houses 3]   # the tolerance defaults
+    python benchmarks/bench_dataset_cost.py [--houses 3] [--paper]
+    python benchmarks/bench_dataset_cost.py --adaptive-check [--houses 6] [--tol-l5 0.01 --tol-l2 0.005]
+    python benchmarks/bench_dataset_cost.py --calibrate [--houses 4]
 
-``--calibrate`` estimates, at the paper's probe size (64²), the SH error the paper's fixed 1,024
-spp reaches, from the between-round variance of 8 rounds of 32 spp per probe (an unbiased
-estimator: path tracing is), and prints its median over probes: the default ``tol_l2``/``tol_l5``.
+``--adaptive-check``: adaptive probes against references on every probe of the houses: the share
+whose measured error is within the tolerance, and the spp they chose.
+``--calibrate``: at the paper's probe size (64²), the SH error the paper's fixed 1,024 spp reaches,
+from the between-round variance of 8 rounds of 32 spp per probe (unbiased: path tracing is); its
+median over probes is the default ``probes.tol_l2`` / ``tol_l5``.
 """
 
 from __future__ import annotations
@@ -49,6 +54,7 @@ from svlight.sh.projection import project_cubemap
 
 PAPER_IMAGES = 26_800
 PAPER_W, PAPER_H, PAPER_FACE = 640, 480, 64
+med = statistics.median
 
 
 @dataclass
@@ -61,7 +67,7 @@ class House:
 
 
 def make_house(h: int) -> House | None:
-    """Procedural house ``cost-<h>`` lit like a build (e ~ U[100, 500], a sunsky window), one view, its probes."""
+    """Procedural house ``cost-<h>`` lit like a build (e ~ U[100, 500], a sunsky window), one view, 4 probes."""
     rng = np.random.default_rng(1000 + h)
     record = generate_house(f"cost-{h}", seed=1000 + h,
                             params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance))
@@ -81,6 +87,16 @@ def make_house(h: int) -> House | None:
     return None
 
 
+def houses_from(first: int, count: int) -> list[House]:
+    out, h = [], first
+    while len(out) < count:
+        house = make_house(h)
+        h += 1
+        if house is not None:
+            out.append(house)
+    return out
+
+
 def cpu(fn):
     """(result, process CPU seconds) of ``fn()``."""
     c0 = time.process_time()
@@ -97,138 +113,168 @@ def sh_error(c: np.ndarray, ref: np.ndarray, lmax: int) -> float:
     return float(np.linalg.norm(c[:k] - ref[:k]) / np.linalg.norm(ref[:k]))
 
 
-def camera_part(house: House, w: int, h: int, spp_new: int, ref_spp: int, seed: int) -> dict:
+def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref_spp: int, seed: int) -> dict:
+    """Reference; (a) 512 spp raw; denoised renders at each of ``spps``: CPU-seconds and relative MSE."""
     kw = dict(width=w, height=h, emission_scale=house.scale, environment=house.env)
     ref = render_camera(house.record, house.pose, spp=ref_spp, seed=seed + 7, **kw)["rgb"]
     paper, cpu_a = cpu(lambda: render_camera(house.record, house.pose, spp=512, seed=seed, **kw))
+    row = {"cpu_a": cpu_a, "err_a": rel_mse(paper["rgb"], ref), "denoised": {}}
+    for spp in spps:
+        def new():
+            out = render_camera(house.record, house.pose, spp=spp, seed=seed + 1 + spp, aov_spp=aov_spp, **kw)
+            res = denoise(out["rgb"], out["albedo"], out["normal"])
+            if res.rgb is None:
+                raise SystemExit(f"denoiser did not run: {res.skipped}")
+            return out["rgb"], res.rgb
 
-    def new():
-        out = render_camera(house.record, house.pose, spp=spp_new, seed=seed + 1, **kw)
-        res = denoise(out["rgb"], out["albedo"], out["normal"])
-        if res.rgb is None:
-            raise SystemExit(f"denoiser did not run: {res.skipped}")
-        return out["rgb"], res.rgb
-
-    (raw_b, den_b), cpu_b = cpu(new)
-    return {"cpu_a": cpu_a, "cpu_b": cpu_b, "err_a": rel_mse(paper["rgb"], ref), "err_b": rel_mse(den_b, ref),
-            "err_b_raw": rel_mse(raw_b, ref)}
+        (raw, den), seconds = cpu(new)
+        row["denoised"][spp] = {"cpu": seconds, "err": rel_mse(den, ref), "err_raw": rel_mse(raw, ref)}
+    return row
 
 
-def probe_part(house: House, face: int, rule: StopRule, ref_spp: int, seed: int) -> list[dict]:
-    sensors = [cubemap_sensor(p, f, face, rule.round_spp, 0) for p, f in house.probes]
-    scene = build_scene(house.record, emission_scale=house.scale, environment=house.env,
-                        integrator={"type": "path", "max_depth": -1}, sensors=sensors)
+def probe_scene(house: House, face: int):
+    sensors = [cubemap_sensor(p, f, face, 32, 0) for p, f in house.probes]
+    return build_scene(house.record, emission_scale=house.scale, environment=house.env,
+                       integrator={"type": "path", "max_depth": -1}, sensors=sensors), len(sensors)
+
+
+def reference(scene, i: int, ref_spp: int, seed: int):
+    """High-spp reference in rounds of 1,024: (coefficients, its own estimated l<=5 error)."""
+    rule = StopRule(round_spp=1024, min_rounds=ref_spp // 1024, max_spp=ref_spp, tol_l2=0.0, tol_l5=0.0)
+    ref = render_cubemap_adaptive(scene, i, seed, rule)
+    return project_cubemap(ref.light, 5), ref.error_l5
+
+
+def render_b(scene, i: int, cfg: ProbesConfig, rule: StopRule, seed: int):
+    """The new default's probe light and the spp it used."""
+    if cfg.sampling == "adaptive":
+        got = render_cubemap_adaptive(scene, i, seed, rule)
+        return got.light, got.spp, got.converged
+    return render_cubemap(scene, i, cfg.spp, seed), cfg.spp, True
+
+
+def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_spp: int, seed: int) -> list[dict]:
+    scene, n = probe_scene(house, face)
     rows = []
-    for i in range(len(sensors)):
-        ref_rule = StopRule(round_spp=1024, min_rounds=ref_spp // 1024, max_spp=ref_spp, tol_l2=0.0, tol_l5=0.0)
-        ref = render_cubemap_adaptive(scene, i, seed + 100 + i, ref_rule)
-        c_ref = project_cubemap(ref.light, 5)
+    for i in range(n):
+        c_ref, ref_err = reference(scene, i, ref_spp, seed + 100 + i)
         paper, cpu_a = cpu(lambda: render_cubemap(scene, i, 1024, seed + i))
-        adaptive, cpu_b = cpu(lambda: render_cubemap_adaptive(scene, i, seed + 50 + i, rule))
-        c_a, c_b = project_cubemap(paper, 5), project_cubemap(adaptive.light, 5)
-        rows.append({"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": adaptive.spp, "converged": adaptive.converged,
-                     "est_l2": adaptive.error_l2, "est_l5": adaptive.error_l5, "ref_l5": ref.error_l5,
+        (light_b, spp_b, _), cpu_b = cpu(lambda: render_b(scene, i, cfg, rule, seed + 50 + i))
+        c_a, c_b = project_cubemap(paper, 5), project_cubemap(light_b, 5)
+        rows.append({"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": spp_b, "ref_l5": ref_err,
                      "a_l2": sh_error(c_a, c_ref, 2), "a_l5": sh_error(c_a, c_ref, 5),
                      "b_l2": sh_error(c_b, c_ref, 2), "b_l5": sh_error(c_b, c_ref, 5)})
     return rows
 
 
+def cost(args, w: int, hgt: int, face: int, rule: StopRule) -> None:
+    cam_cfg, probe_cfg = CameraRenderConfig(), ProbesConfig()
+    spps = sorted({cam_cfg.spp, *(int(x) for x in args.sweep.split(",") if x)})
+    probe_b = (f"adaptive (rounds of {rule.round_spp}, tol l<=2 {rule.tol_l2:.4f} l<=5 {rule.tol_l5:.4f})"
+               if probe_cfg.sampling == "adaptive" else f"fixed {probe_cfg.spp} spp")
+    print(f"camera {w}x{hgt}: (a) 512 spp raw, (b) {cam_cfg.spp} spp + OIDN (AOVs {cam_cfg.aov_spp} spp; also "
+          f"denoised at {spps}), reference {args.camera_ref_spp} spp; probes 6x{face}^2: (a) 1,024 spp, "
+          f"(b) {probe_b}, reference {args.probe_ref_spp} spp", flush=True)
+    cams, probes = [], []
+    for j, house in enumerate(houses_from(args.first_house, args.houses)):
+        c = camera_part(house, w, hgt, spps, cam_cfg.aov_spp, args.camera_ref_spp, seed=10 * j)
+        cams.append(c)
+        print(f"house {j} camera: (a) CPU {c['cpu_a']:.1f} s rel MSE {c['err_a']:.5f}; denoised: " + ", ".join(
+            f"{s} spp CPU {d['cpu']:.1f} s rel MSE {d['err']:.5f} (raw {d['err_raw']:.5f})"
+            for s, d in c["denoised"].items()), flush=True)
+        rows = probe_part(house, face, probe_cfg, rule, args.probe_ref_spp, seed=1000 * j)
+        probes += rows
+        for r in rows:
+            print(f"house {j} probe: CPU (a) {r['cpu_a']:.2f} s (b) {r['cpu_b']:.2f} s at {r['spp_b']} spp; SH err "
+                  f"l<=2 (a) {r['a_l2']:.4f} (b) {r['b_l2']:.4f}; l<=5 (a) {r['a_l5']:.4f} (b) {r['b_l5']:.4f} "
+                  f"[reference's own l<=5 {r['ref_l5']:.4f}]", flush=True)
+    cam_scale, probe_scale = PAPER_W * PAPER_H / (w * hgt), (PAPER_FACE / face) ** 2
+    probe_a, probe_b_s = (4 * med(p[k] for p in probes) * probe_scale for k in ("cpu_a", "cpu_b"))
+    cam_a = med(c["cpu_a"] for c in cams) * cam_scale
+    print(f"\nmedian CPU-seconds per image extrapolated to {PAPER_W}x{PAPER_H} and {PAPER_FACE}^2 "
+          f"(x{cam_scale:g} pixels, x{probe_scale:g} texels); camera rel MSE and probe SH errors are medians:")
+    print(f"  (a) paper: camera {cam_a:6.1f} s + 4 probes {probe_a:6.1f} s = {cam_a + probe_a:6.1f} s -> "
+          f"{(cam_a + probe_a) * PAPER_IMAGES / 3600:7.0f} CPU-hours for {PAPER_IMAGES:,} images; camera rel MSE "
+          f"{med(c['err_a'] for c in cams):.5f}")
+    for spp in spps:
+        cam_b = med(c["denoised"][spp]["cpu"] for c in cams) * cam_scale
+        errs = [c["denoised"][spp]["err"] for c in cams]
+        tag = "(b)" if spp == cam_cfg.spp else "   "
+        print(f"  {tag} {spp:4d} spp + OIDN: camera {cam_b:6.1f} s + 4 probes {probe_b_s:6.1f} s = "
+              f"{cam_b + probe_b_s:6.1f} s -> {(cam_b + probe_b_s) * PAPER_IMAGES / 3600:7.0f} CPU-hours; ratio to (a) "
+              f"{(cam_b + probe_b_s) / (cam_a + probe_a):.3f} (camera alone {cam_b / cam_a:.3f}); camera rel MSE "
+              f"{med(errs):.5f}, <= (a) in {sum(e <= c['err_a'] for e, c in zip(errs, cams))}/{len(cams)}")
+    for l in (2, 5):
+        a, b = [p[f"a_l{l}"] for p in probes], [p[f"b_l{l}"] for p in probes]
+        print(f"  probe SH rel L2 l<={l} over {len(probes)} probes: median (a) {med(a):.4f} (b) {med(b):.4f}, "
+              f"mean (a) {np.mean(a):.4f} (b) {np.mean(b):.4f}")
+
+
+def adaptive_check(args, face: int, rule: StopRule) -> None:
+    print(f"adaptive probes 6x{face}^2: rounds of {rule.round_spp}, min {rule.min_rounds}, max {rule.max_spp} spp, "
+          f"tol l<=2 {rule.tol_l2:.4f} l<=5 {rule.tol_l5:.4f}, confidence {rule.confidence}; reference "
+          f"{args.probe_ref_spp} spp", flush=True)
+    rows = []
+    for j, house in enumerate(houses_from(args.first_house, args.houses)):
+        scene, n = probe_scene(house, face)
+        for i in range(n):
+            c_ref, ref_err = reference(scene, i, args.probe_ref_spp, 5000 * j + 100 + i)
+            got, seconds = cpu(lambda: render_cubemap_adaptive(scene, i, 5000 * j + i, rule))
+            c = project_cubemap(got.light, 5)
+            rows.append({"spp": got.spp, "converged": got.converged, "cpu": seconds,
+                         "l2": sh_error(c, c_ref, 2), "l5": sh_error(c, c_ref, 5), "ref_l5": ref_err})
+            r = rows[-1]
+            print(f"house {j} probe {i}: {r['spp']} spp, {r['cpu']:.2f} s CPU, measured l<=2 {r['l2']:.4f} l<=5 "
+                  f"{r['l5']:.4f} (estimated {got.error_l2:.4f} {got.error_l5:.4f}; reference's own l<=5 "
+                  f"{ref_err:.4f}){'' if got.converged else ' stopped at max_spp'}", flush=True)
+    within = [r["l2"] <= rule.tol_l2 and r["l5"] <= rule.tol_l5 for r in rows]
+    spp = np.array([r["spp"] for r in rows])
+    print(f"\nwithin tolerance (measured against the references): {sum(within)}/{len(rows)} "
+          f"({100 * np.mean(within):.0f}%); {sum(not r['converged'] for r in rows)} stopped at max_spp")
+    print(f"spp chosen: min {spp.min()}, quartiles {np.percentile(spp, 25):.0f} / {np.median(spp):.0f} / "
+          f"{np.percentile(spp, 75):.0f}, max {spp.max()}, mean {spp.mean():.0f}; counts "
+          f"{ {int(k): int(v) for k, v in zip(*np.unique(spp, return_counts=True))} }")
+
+
 def calibrate(houses: list[House], rounds: int = 8, round_spp: int = 32) -> None:
     e2, e5 = [], []
+    rule = StopRule(round_spp=round_spp, min_rounds=rounds, max_spp=rounds * round_spp, tol_l2=0.0, tol_l5=0.0)
+    shrink = np.sqrt(rule.max_spp / 1024)  # the error of a 1,024-spp estimate
     for house in houses:
-        sensors = [cubemap_sensor(p, f, PAPER_FACE, round_spp, 0) for p, f in house.probes]
-        scene = build_scene(house.record, emission_scale=house.scale, environment=house.env,
-                            integrator={"type": "path", "max_depth": -1}, sensors=sensors)
-        rule = StopRule(round_spp=round_spp, min_rounds=rounds, max_spp=rounds * round_spp, tol_l2=0.0, tol_l5=0.0)
-        shrink = np.sqrt(rule.max_spp / 1024)  # the error of a 1,024-spp estimate
-        for i in range(len(sensors)):
+        scene, n = probe_scene(house, PAPER_FACE)
+        for i in range(n):
             est = render_cubemap_adaptive(scene, i, 77 + i, rule)
             e2.append(est.error_l2 * shrink)
             e5.append(est.error_l5 * shrink)
             print(f"  probe {len(e5):2d}: 1,024-spp SH error l<=2 {e2[-1]:.4f}, l<=5 {e5[-1]:.4f}", flush=True)
     print(f"paper 1,024 spp at {PAPER_FACE}^2 on {len(e5)} probes: median SH relative error l<=2 "
-          f"{statistics.median(e2):.4f}, l<=5 {statistics.median(e5):.4f} "
-          f"(quartiles l<=5 {np.percentile(e5, 25):.4f}-{np.percentile(e5, 75):.4f})")
+          f"{med(e2):.4f}, l<=5 {med(e5):.4f} (quartiles l<=5 {np.percentile(e5, 25):.4f}-{np.percentile(e5, 75):.4f})")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--houses", type=int, default=5, help="houses (one image with 4 probes each)")
-    ap.add_argument("--camera-houses", type=int, default=0, help="of which the camera is measured (0 = all)")
+    ap.add_argument("--houses", type=int, default=3, help="houses (one image with 4 probes each)")
+    ap.add_argument("--first-house", type=int, default=0)
     ap.add_argument("--paper", action="store_true", help="640x480 camera, 64^2 probes (slow)")
     ap.add_argument("--camera-ref-spp", type=int, default=1024)
-    ap.add_argument("--probe-ref-spp", type=int, default=16384)
+    ap.add_argument("--probe-ref-spp", type=int, default=8192)
+    ap.add_argument("--sweep", default="32,128", help="camera spp also measured denoised (comma-separated)")
+    ap.add_argument("--adaptive-check", action="store_true", help="adaptive probes vs references")
+    ap.add_argument("--tol-l2", type=float, default=None, help="adaptive tolerance at 64^2 (default: config)")
+    ap.add_argument("--tol-l5", type=float, default=None)
     ap.add_argument("--calibrate", action="store_true", help="measure the default tolerances (64^2 probes)")
     args = ap.parse_args()
     activate(choose_variant())
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start", flush=True)
-    houses = []
-    h = 0
-    while len(houses) < args.houses:
-        house = make_house(h)
-        h += 1
-        if house is not None:
-            houses.append(house)
     if args.calibrate:
-        return calibrate(houses)
+        return calibrate(houses_from(args.first_house, args.houses))
     w, hgt, face = (PAPER_W, PAPER_H, PAPER_FACE) if args.paper else (PAPER_W // 2, PAPER_H // 2, 16)
-    cam_cfg, probe_cfg = CameraRenderConfig(), ProbesConfig()
-    k = PAPER_FACE / face
-    rule = StopRule(round_spp=probe_cfg.round_spp, min_rounds=probe_cfg.min_rounds, max_spp=probe_cfg.max_spp,
-                    tol_l2=probe_cfg.tol_l2 * k, tol_l5=probe_cfg.tol_l5 * k, confidence=probe_cfg.confidence)
-    print(f"camera {w}x{hgt}: (a) 512 spp raw, (b) {cam_cfg.spp} spp + OIDN (AOVs {cam_cfg.aov_spp} spp), "
-          f"reference {args.camera_ref_spp} spp; probes 6x{face}^2: (a) 1,024 spp, (b) adaptive rounds of "
-          f"{rule.round_spp}, tol l<=2 {rule.tol_l2:.4f} l<=5 {rule.tol_l5:.4f} (config x {k:g}), max "
-          f"{rule.max_spp}; reference {args.probe_ref_spp} spp", flush=True)
-    n_cam = args.camera_houses or len(houses)
-    cams, probes = [], []
-    for j, house in enumerate(houses):
-        if j < n_cam:
-            cams.append(camera_part(house, w, hgt, cam_cfg.spp, args.camera_ref_spp, seed=10 * j))
-            c = cams[-1]
-            print(f"house {j} camera: CPU (a) {c['cpu_a']:.1f} s (b) {c['cpu_b']:.1f} s; rel MSE (a) "
-                  f"{c['err_a']:.5f} (b) {c['err_b']:.5f} (b undenoised {c['err_b_raw']:.5f})", flush=True)
-        rows = probe_part(house, face, rule, args.probe_ref_spp, seed=1000 * j)
-        probes += rows
-        for r in rows:
-            print(f"house {j} probe: CPU (a) {r['cpu_a']:.2f} s (b) {r['cpu_b']:.2f} s, spp (b) {r['spp_b']}; "
-                  f"SH err l<=2 (a) {r['a_l2']:.4f} (b) {r['b_l2']:.4f}; l<=5 (a) {r['a_l5']:.4f} "
-                  f"(b) {r['b_l5']:.4f} [estimated {r['est_l5']:.4f}, reference's own {r['ref_l5']:.4f}]",
-                  flush=True)
-    report(cams, probes, rule, w * hgt, face)
+    cfg, k = ProbesConfig(), PAPER_FACE / face
+    rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,
+                    tol_l2=(args.tol_l2 or cfg.tol_l2) * k, tol_l5=(args.tol_l5 or cfg.tol_l5) * k,
+                    confidence=cfg.confidence)
+    adaptive_check(args, face, rule) if args.adaptive_check else cost(args, w, hgt, face, rule)
     print(f"load average {os.getloadavg()[0]:.1f} at the end")
-
-
-def report(cams: list[dict], probes: list[dict], rule: StopRule, pixels: int, face: int) -> None:
-    med = statistics.median
-    cam_scale, probe_scale = PAPER_W * PAPER_H / pixels, (PAPER_FACE / face) ** 2
-    per_image = {}
-    for s in ("a", "b"):
-        cam_s = med(c[f"cpu_{s}"] for c in cams) * cam_scale
-        probe_s = 4 * med(p[f"cpu_{s}"] for p in probes) * probe_scale
-        per_image[s] = (cam_s, probe_s)
-    print("\nmedians per image (CPU-seconds extrapolated to 640x480 and 64^2 by pixel/texel count):")
-    for s, name in (("a", "paper"), ("b", "new defaults")):
-        cam_s, probe_s = per_image[s]
-        print(f"  ({s}) {name:12s}: camera {cam_s:7.1f} s + 4 probes {probe_s:7.1f} s = {cam_s + probe_s:7.1f} s "
-              f"-> {(cam_s + probe_s) * PAPER_IMAGES / 3600:8.0f} CPU-hours for {PAPER_IMAGES:,} images")
-    total_a, total_b = sum(per_image["a"]), sum(per_image["b"])
-    print(f"  cost ratio (b)/(a): {total_b / total_a:.3f} (camera {per_image['b'][0] / per_image['a'][0]:.3f}, "
-          f"probes {per_image['b'][1] / per_image['a'][1]:.3f})")
-    print(f"camera rel MSE, median over {len(cams)} images: (a) {med(c['err_a'] for c in cams):.5f} "
-          f"(b) {med(c['err_b'] for c in cams):.5f}; (b) <= (a) in {sum(c['err_b'] <= c['err_a'] for c in cams)}"
-          f"/{len(cams)}")
-    for l in (2, 5):
-        a, b = [p[f"a_l{l}"] for p in probes], [p[f"b_l{l}"] for p in probes]
-        print(f"probe SH rel L2 l<={l}, median over {len(probes)} probes: (a) {med(a):.4f} (b) {med(b):.4f}; "
-              f"mean (a) {np.mean(a):.4f} (b) {np.mean(b):.4f}")
-    within = [p["b_l2"] <= rule.tol_l2 and p["b_l5"] <= rule.tol_l5 for p in probes]
-    capped = [p for p in probes if not p["converged"]]
-    spp = np.array([p["spp_b"] for p in probes])
-    print(f"adaptive: measured error within tolerance (l<=2 {rule.tol_l2:.4f}, l<=5 {rule.tol_l5:.4f}) for "
-          f"{sum(within)}/{len(probes)} probes ({100 * np.mean(within):.0f}%); {len(capped)} stopped at max_spp; "
-          f"spp min {spp.min()} / quartiles {np.percentile(spp, 25):.0f} {np.median(spp):.0f} "
-          f"{np.percentile(spp, 75):.0f} / max {spp.max()}; histogram {dict(zip(*np.unique(spp, return_counts=True)))}")
 
 
 if __name__ == "__main__":

@@ -41,8 +41,8 @@ def test_presets_load_and_round_trip(name: str) -> None:
 
 
 def test_paper_preset_differs_from_the_defaults_only_in_render_cost() -> None:
-    # the defaults denoise camera images and sample probes adaptively; the paper preset does neither
-    assert set(_leaves(PRESETS["paper"])) == {"camera_render.spp", "camera_render.denoise", "probes.sampling"}
+    # the defaults denoise camera images rendered at fewer spp; the paper preset renders 512 spp raw
+    assert set(_leaves(PRESETS["paper"])) == {"camera_render.spp", "camera_render.denoise"}
 
 
 def _leaves(d: dict, prefix: str = "") -> dict:

@@ -103,8 +103,8 @@ class CamerasConfig:
 class CameraRenderConfig:
     width: int = opt(640, range=(8, 8192))
     height: int = opt(480, range=(8, 8192))
-    spp: int = opt(128, range=(1, 1 << 20),
-                   doc="RGB samples per pixel; 128 denoised matches the paper's 512 noisy in relative MSE "
+    spp: int = opt(64, range=(1, 1 << 20),
+                   doc="RGB samples per pixel; 64 denoised matches the paper's 512 noisy in relative MSE "
                        "(docs/render_calibration.md); the paper preset keeps 512")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
@@ -127,9 +127,10 @@ class ProbesConfig:
     spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024))
-    sampling: str = opt("adaptive", choices=("fixed", "adaptive"),
+    sampling: str = opt("fixed", choices=("fixed", "adaptive"),
                         doc="'adaptive': rounds of round_spp until the SH coefficients' estimated relative error "
-                            "is within tol_l2 and tol_l5 (or max_spp); the paper preset keeps 'fixed'")
+                            "is within tol_l2 and tol_l5 (or max_spp); at the paper's error it costs more than "
+                            "'fixed' (docs/render_calibration.md)")
     round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
     min_rounds: int = opt(4, range=(2, 1 << 16), doc="adaptive: rounds before the error estimate is trusted")
     max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")

@@ -1,8 +1,8 @@
 """Named presets: overrides on top of the paper defaults in ``config_schema``.
 
 - ``paper``: the paper's settings (DESIGN.md §1): the schema defaults, except that camera images
-  are rendered at 512 spp without denoising and probes at a fixed 1,024 spp (the defaults
-  denoise and sample probes adaptively; docs/render_calibration.md).
+  are rendered at 512 spp without denoising (the defaults denoise a lower-spp image;
+  docs/render_calibration.md).
 - ``demo``: a laptop-sized build: a handful of procedural houses at reduced resolution and spp.
 - ``smoke``: the CI smoke build: the 2-room house through the mesh path at tiny sizes.
 """
@@ -14,7 +14,6 @@ from typing import Any
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {
         "camera_render": {"spp": 512, "denoise": "none"},
-        "probes": {"sampling": "fixed"},
     },
     "demo": {
         "build": {"name": "svlight-demo"},
@@ -22,7 +21,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "panoramas": {"count": 8, "height": 64, "width": 128},
         "cameras": {"per_room": 1},
         "camera_render": {"width": 320, "height": 240, "spp": 64},
-        "probes": {"face_size": 16, "spp": 256, "max_spp": 256},
+        "probes": {"face_size": 16, "spp": 256},
         "sh": {"batch_size": 32},
     },
     "smoke": {
@@ -31,7 +30,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "panoramas": {"count": 2, "height": 32, "width": 64},
         "cameras": {"per_room": 1},
         "camera_render": {"width": 64, "height": 48, "spp": 8},
-        "probes": {"face_size": 8, "spp": 16, "round_spp": 4, "max_spp": 64},
+        "probes": {"face_size": 8, "spp": 16, "sampling": "adaptive", "round_spp": 4, "max_spp": 64},
         "sh": {"batch_size": 16},
         "train": {"batch_size": 4, "max_steps": 4, "loader_workers": 0},
         "evaluate": {"bootstrap": 100},
