@@ -11,10 +11,12 @@ coefficient's variance. The relative error of degrees ≤ L is then
 the root-mean-square relative L2 distance of the estimate from the converged coefficients.
 
 The distance itself scatters around that RMS: its square is a sum of the coefficients'
-squared errors, ~ Σ v_i χ²₁ with v_i their variances. ``error_bound`` gives its ``q``
-quantile from Satterthwaite's approximation (a scaled χ² with ν = (Σ v_i)² / Σ v_i² degrees
-of freedom), so that stopping when the 0.95 bound is within tolerance leaves ~95% of probes
-within it, where stopping on the RMS would leave barely more than half.
+squared errors, ~ Σ v_i χ²₁ with v_i their variances, which Satterthwaite's approximation
+makes a scaled χ² with ν = (Σ v_i)² / Σ v_i² degrees of freedom; the estimate of Σ v_i from R
+rounds has ν (R − 1). Their ratio is F-distributed, so ``error_bound`` scales the RMS by the
+``q`` quantile of F(ν, ν (R − 1)): stopping when the 0.95 bound is within tolerance leaves
+~95% of probes within it, where stopping on the RMS would leave barely more than half (and
+few rounds, whose variance estimate is itself noisy, are penalised).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi2
+from scipy.stats import f as f_dist
 
 from svlight.sh.basis import n_coeffs
 
@@ -63,7 +65,7 @@ def error_bound(rounds: np.ndarray, lmax: int, q: float | None = 0.95) -> float:
         return 0.0 if total <= 0.0 else float("inf")
     if q is not None and total > 0.0:
         dof = total**2 / float(np.sum(var**2))
-        total *= float(chi2.ppf(q, dof)) / dof
+        total *= float(f_dist.ppf(q, dof, dof * (np.shape(rounds)[0] - 1)))
     return float(np.sqrt(total / mean_sq))
 
 
