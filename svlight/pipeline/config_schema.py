@@ -132,7 +132,9 @@ class ProbesConfig:
                             "is within tol_l2 and tol_l5 (or max_spp); at the paper's error it costs more than "
                             "'fixed' (docs/render_calibration.md)")
     round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
-    min_rounds: int = opt(4, range=(2, 1 << 16), doc="adaptive: rounds before the error estimate is trusted")
+    min_rounds: int = opt(8, range=(2, 1 << 16),
+                          doc="adaptive: rounds before the error estimate is trusted (4 let a heavy-tailed probe stop "
+                              "early at twice its estimated error)")
     max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")
     tol_l2: float = opt(0.0011, range=(1e-6, 1.0),
                         doc="adaptive: relative L2 error of SH degrees <= 2 to reach; 0.0011 is what the paper's "

@@ -89,19 +89,13 @@ def render_cubemap_adaptive(
     total = None  # float64 sum of the rounds' cubemaps
     coeffs: list[np.ndarray] = []
     while not rule.done(np.asarray(coeffs)):
-        light = _round(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
+        light = render_cubemap(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
         total = light.astype(np.float64) if total is None else total + light
         coeffs.append(project_cubemap(light, rule.lmax))
     rounds = len(coeffs)
     e2, e5 = rule.errors(np.asarray(coeffs))
     return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
                          rule.within(np.asarray(coeffs)))
-
-
-def _round(scene: mi.Scene, sensor: mi.Sensor | int, spp: int, mi_seed: int,
-           integrator: mi.Integrator | None) -> np.ndarray:
-    img = mi.render(scene, sensor=sensor, integrator=integrator, seed=mi_seed, spp=int(spp))
-    return check_finite("probe light", film_to_cubemap(np.asarray(img, np.float32)[..., :3]))
 
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
