@@ -180,9 +180,11 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
 
     root = tmp_path / "copy"
     shutil.copytree(smoke_root, root)
-    cfg = _cfg(root, **{"probes.spp": 8})
+    cfg = _cfg(root, **{"probes.spp": 8, "probes.sampling": "fixed"})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync"))
     ran = {s.name: s.submitted for s in report.stages}
+    probes = current_table(Store(str(root)), "render_probes").to_pylist()
+    assert all(p["sampling"] == "fixed" and p["spp"] == 8 and p["sh_error_l5"] is None for p in probes)
     for upstream in ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling"):
         assert ran[upstream] == 0, (upstream, ran)
     for downstream in ("render_probes", "filter", "sh_fit", "split"):

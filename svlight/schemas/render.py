@@ -84,7 +84,7 @@ RENDER_PROBES_FIELDS = pa.schema([
     pa.field("face_size", pa.int32()),
     pa.field("spp", pa.int32()),  # samples per texel used (adaptive: rounds x round_spp)
     pa.field("sampling", pa.string()),  # "fixed" | "adaptive"
-    pa.field("sh_error_l2", pa.float32()),  # adaptive: estimated relative L2 error of SH degrees <= 2; NaN if fixed
+    pa.field("sh_error_l2", pa.float32()),  # adaptive: estimated RMS relative L2 error, SH degrees <= 2; null if fixed
     pa.field("sh_error_l5", pa.float32()),  # ... of degrees <= 5
     pa.field("converged", pa.bool_()),  # adaptive: within both tolerances (False: stopped at max_spp)
     pa.field("integrator", pa.string()),

@@ -58,7 +58,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         stats = [(a.spp, a.error_l2, a.error_l5, a.converged) for a, _ in adaptive]
     else:
         out = render_probes(inputs.record, probes, spp=cfg.spp, **scene_args)
-        stats = [(cfg.spp, float("nan"), float("nan"), True)] * len(out)
+        stats = [(cfg.spp, None, None, True)] * len(out)  # no error estimate at a fixed spp (null)
     seconds = (time.perf_counter() - t0) / max(1, len(probes))
     light = np.stack([o[0] for o in out]).astype(np.float32)
     depth = np.stack([o[1] for o in out]).astype(np.float32)
