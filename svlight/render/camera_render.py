@@ -4,6 +4,8 @@ RGB and AOVs are two passes over the same scene and sensor: the chosen integrato
 ``spp``, then Mitsuba's ``aov`` integrator on its own at ``aov_spp``. Wrapping the
 integrator in ``aov`` gives the same result but doubles the cost of every RGB sample
 (measured: 2.6 vs 1.3 µs CPU per sample), while the AOVs converge in a few dozen samples.
+The albedo and normal AOVs also guide the denoiser (``svlight.render.denoise``), which the
+render_camera stage runs on the RGB image.
 """
 
 from __future__ import annotations
