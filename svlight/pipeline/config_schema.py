@@ -103,8 +103,8 @@ class CamerasConfig:
 class CameraRenderConfig:
     width: int = opt(640, range=(8, 8192))
     height: int = opt(480, range=(8, 8192))
-    spp: int = opt(64, range=(1, 1 << 20),
-                   doc="RGB samples per pixel; 64 denoised matches the paper's 512 noisy in relative MSE "
+    spp: int = opt(128, range=(1, 1 << 20),
+                   doc="RGB samples per pixel; 128 denoised match the paper's 512 noisy (relative MSE, 2 of 3 images) "
                        "(docs/render_calibration.md); the paper preset keeps 512")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
