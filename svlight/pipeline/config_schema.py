@@ -146,9 +146,15 @@ class CamerasConfig:
 class CameraRenderConfig:
     width: int = opt(640, range=(8, 8192))
     height: int = opt(480, range=(8, 8192))
-    spp: int = opt(512, range=(1, 1 << 20))
+    spp: int = opt(128, range=(1, 1 << 20),
+                   doc="RGB samples per pixel; 128 denoised match the paper's 512 noisy (relative MSE, 2 of 3 images) "
+                       "(docs/render_calibration.md); the paper preset keeps 512")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (a fixed 8 loses 2-3% of the energy in a closed bright room)")
+    denoise: str = opt("oidn", choices=("oidn", "none"),
+                       doc="Open Image Denoise (HDR, albedo + normal AOVs) on the RGB image; 'none' keeps it raw")
+    keep_raw: bool = opt(True, doc="also store the noisy image as 'rgb_raw' when the image is denoised")
+    aov_spp: int = opt(64, range=(1, 1 << 16), doc="samples per pixel of the albedo/depth/normal pass")
 
 
 @dataclass
@@ -161,9 +167,27 @@ class ProbeSamplingConfig:
 @dataclass
 class ProbesConfig:
     face_size: int = opt(64, range=(2, 4096))
-    spp: int = opt(1024, range=(1, 1 << 20))
+    spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024))
+    sampling: str = opt("fixed", choices=("fixed", "adaptive"),
+                        doc="'adaptive': rounds of round_spp until the SH coefficients' estimated relative error "
+                            "is within tol_l2 and tol_l5 (or max_spp); at the paper's error it costs more than "
+                            "'fixed' (docs/render_calibration.md)")
+    round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
+    min_rounds: int = opt(8, range=(2, 1 << 16),
+                          doc="adaptive: rounds before the error estimate is trusted (4 let a heavy-tailed probe stop "
+                              "early at twice its estimated error)")
+    max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")
+    tol_l2: float = opt(0.0011, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 2 to reach; 0.0011 is what the paper's "
+                            "fixed 1,024 spp reaches on the median probe (docs/render_calibration.md)")
+    tol_l5: float = opt(0.0020, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 5 to reach; 0.0020 is the paper's "
+                            "median at 1,024 spp (docs/render_calibration.md)")
+    confidence: float = opt(0.95, range=(0.5, 0.999),
+                            doc="adaptive: stop when this quantile of each probe's estimated error is within "
+                                "tolerance (0.5: its median)")
     far_m: float = opt(20.0, range=(0.1, 1e5), doc="depth given to texels that see no surface")
 
 

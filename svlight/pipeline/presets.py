@@ -1,6 +1,8 @@
 """Named presets: overrides on top of the paper defaults in ``config_schema``.
 
-- ``paper``: the paper's settings (Garon et al. 2019, §3–4), unchanged.
+- ``paper``: the paper's settings (Garon et al. 2019, §3–4): the schema defaults, except that camera images
+  are rendered at 512 spp without denoising (the defaults denoise a lower-spp image;
+  docs/render_calibration.md).
 - ``demo``: a laptop-sized build: a handful of procedural houses at reduced resolution and spp.
 - ``smoke``: the CI smoke build: the 2-room house through the mesh path at tiny sizes.
 """
@@ -10,7 +12,9 @@ from __future__ import annotations
 from typing import Any
 
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {},
+    "paper": {
+        "camera_render": {"spp": 512, "denoise": "none"},
+    },
     "demo": {
         "build": {"name": "svlight-demo"},
         "scenes": {"source": "procedural", "n_houses": 8, "procedural": {"max_rooms": 3}},
@@ -26,7 +30,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "panoramas": {"count": 2, "height": 32, "width": 64},
         "cameras": {"per_room": 1},
         "camera_render": {"width": 64, "height": 48, "spp": 8},
-        "probes": {"face_size": 8, "spp": 16},
+        "probes": {"face_size": 8, "spp": 16, "sampling": "adaptive", "round_spp": 4, "max_spp": 64},
         "sh": {"batch_size": 16},
         "train": {"batch_size": 4, "max_steps": 4, "loader_workers": 0},
         "evaluate": {"bootstrap": 100},
