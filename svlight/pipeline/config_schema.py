@@ -88,6 +88,17 @@ class LightsConfig:
     window_scale: float = opt(30.0, range=(0.0, 1e6),
                               doc="multiplier on the outdoor panorama; 30 makes a daylit room about as bright as a "
                                   "lamp-lit one at e=300 (docs/render_calibration.md)")
+    normalise_foreign: bool = opt(True, doc="bring every non-procedural scene to the procedural houses' exposure "
+                                            "(median 0.18 at e=300) with a pilot render before e is applied")
+    pilot_views: int = opt(4, range=(1, 64), doc="low-resolution views the normalisation pilot renders")
+    pilot_width: int = opt(64, range=(8, 1024), doc="pilot image width (4:3)")
+    pilot_spp: int = opt(16, range=(1, 4096), doc="pilot samples per pixel")
+    source_sky: str = opt("replace", choices=("replace", "keep"),
+                          doc="a source's own sky: replaced by a pool panorama when windows or openings let it in "
+                              "(replace), or always kept (keep)")
+    min_openings_fraction: float = opt(0.01, range=(0.0, 1.0),
+                                       doc="share of pilot rays leaving the scene above which it has openings "
+                                           "a pool panorama can shine through")
 
 
 @dataclass
@@ -101,6 +112,14 @@ class CamerasConfig:
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
     max_tries: int = opt(20, range=(1, 10_000))
+    min_headroom_m: float = opt(2.0, range=(0.1, 20.0),
+                                doc="a horizontal surface is walkable floor when the next surface above is at least "
+                                    "this far (table tops are not); docs/pipeline.md")
+    min_inside_fraction: float = opt(0.7, range=(0.0, 1.0),
+                                     doc="a point is inside the house when this share of rays in all directions hit "
+                                         "geometry (cameras, walkable floor, probes)")
+    min_room_area_m2: float = opt(1.0, range=(0.0, 1e4),
+                                  doc="rooms found by ray casting (sources without rooms) smaller than this are dropped")
 
 
 @dataclass
@@ -132,6 +151,18 @@ class ProbesConfig:
 class FilterConfig:
     min_mean_intensity: float = opt(0.01, range=(0.0, 1e6),
                                     doc="mean over texels and RGB channels, solid-angle weighted")
+    min_probe_inside: float = opt(0.5, range=(0.0, 1.0),
+                                  doc="probe_sampling: a probe whose rays in all directions hit geometry less often "
+                                      "than this is outside the house (redrawn, then rejected)")
+    enclosed_m: float = opt(0.05, range=(0.0, 10.0),
+                            doc="a probe whose depth cubemap is nearer than this over 95% of the sphere is enclosed "
+                                "(inside an object) and rejected; 0 disables")
+    max_black_fraction: float = opt(0.9, range=(0.0, 1.0),
+                                    doc="probe_sampling: an image with more pixels black at exposure 1 (8-bit code 0 "
+                                        "after gamma 2.2) is rejected with its probes")
+    max_clipped_fraction: float = opt(0.5, range=(0.0, 1.0),
+                                      doc="probe_sampling: an image with more pixels at or above 1 (blown out) is "
+                                          "rejected with its probes")
 
 
 @dataclass
