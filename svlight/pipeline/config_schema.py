@@ -35,10 +35,17 @@ class ProceduralConfig:
     max_rooms: int = opt(4, range=(1, 32))
     room_size: tuple[float, float] = opt((3.0, 6.0), range=(1.5, 30.0), doc="room width/depth range, m")
     room_height: tuple[float, float] = opt((2.5, 3.0), range=(2.0, 6.0), doc="ceiling height range, m")
-    furniture_per_room: tuple[int, int] = opt((1, 4), range=(0, 12))
+    furniture_per_room: tuple[int, int] = opt((6, 14), range=(0, 40),
+                                              doc="furniture pieces wanted per room (homes: lamps not counted; "
+                                                  "as many as fit)")
     window_probability: float = opt(0.6, range=(0.0, 1.0), doc="per exterior wall")
     lamp_probability: float = opt(0.3, range=(0.0, 1.0))
-    lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8))
+    lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8), doc="ceiling fixtures (panels or pendants)")
+    style: str = opt("homes", choices=("homes", "boxes"),
+                     doc="homes: furnished, textured rooms (docs/scenes.md); boxes: plain box rooms (smoke house)")
+    l_shape_probability: float = opt(0.4, range=(0.0, 1.0),
+                                     doc="homes: chance a room with a free exterior corner is L-shaped")
+    glass_panes: bool = opt(True, doc="homes: a thin dielectric pane in every window (the opening stays the window)")
     light_base_radiance: float = opt(0.12, range=(1e-6, 1e3),
                                      doc="emitter radiance before the lights stage's e~U[100,500] rescale; "
                                          "0.12 puts the median image luminance near 0.18 at e=300 "
@@ -108,7 +115,11 @@ class CamerasConfig:
     pitch_deg: tuple[float, float] = opt((-15.0, 10.0), range=(-89.0, 89.0))
     fov_deg: tuple[float, float] = opt((50.0, 70.0), range=(10.0, 150.0), doc="horizontal field of view")
     min_wall_distance: float = opt(0.5, range=(0.0, 10.0), doc="m; closer views are rejected")
-    max_single_surface_fraction: float = opt(0.7, range=(0.0, 1.0))
+    max_single_surface_fraction: float = opt(0.5, range=(0.0, 1.0),
+                                             doc="views where one shape takes more of the ray grid are rejected")
+    min_visible_objects: int = opt(3, range=(0, 1000),
+                                   doc="views seeing fewer objects (furniture, lamps) are rejected; a room with "
+                                       "fewer objects asks for all of them (docs/pipeline.md)")
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
     max_tries: int = opt(20, range=(1, 10_000))

@@ -9,8 +9,13 @@ uniform yaw, pitch in ``pitch_range`` and a horizontal field of view in ``fov_ra
 rejected when there is no walkable floor under it within the room, when it is outside the house
 (fewer than ``min_inside`` of the rays in all directions hit geometry), when the ray through the
 image centre hits a surface closer than ``min_wall_distance``, when one shape takes more than
-``max_single_surface_fraction`` of a low-resolution grid of camera rays, or when fewer than
-``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window).
+``max_single_surface_fraction`` of a low-resolution grid of camera rays, when fewer than
+``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window), or when the
+grid sees fewer than ``min_visible_objects`` objects (a view of bare walls and floor; a room with
+fewer objects than that asks for all of them). An object is a furniture piece or lamp of the
+source (procedural houses list them in ``meta["pieces"]``; other sources: each shape labelled
+furniture or light); it is seen when at least one grid ray hits it first. Glass (dielectric
+materials) is looked through: a ray hitting it counts as leaving the house, not as a surface.
 """
 
 from __future__ import annotations
@@ -36,23 +41,62 @@ def view_direction(yaw_deg: float, pitch_deg: float) -> np.ndarray:
     return np.array([-np.cos(pitch) * np.sin(yaw), np.sin(pitch), -np.cos(pitch) * np.cos(yaw)])
 
 
+OBJECT_LABELS = ("furniture", "light")
+
+
+def scene_objects(record: SceneRecord) -> tuple[np.ndarray, np.ndarray]:
+    """(object id per shape, -1 for architecture; see-through flag per shape) of a record."""
+    ids = np.full(len(record.shapes), -1, np.int64)
+    pieces = [p["name"] + "_" for p in record.meta.get("pieces", [])] if isinstance(record.meta, dict) else []
+    by_prefix = {}
+    for k, prefix in enumerate(pieces):
+        by_prefix[prefix] = k
+    next_id = len(pieces)
+    for i, s in enumerate(record.shapes):
+        if s.label not in OBJECT_LABELS:
+            continue
+        hit = next((k for prefix, k in by_prefix.items() if s.name.startswith(prefix) or s.name + "_" == prefix), None)
+        if hit is None:
+            hit, next_id = next_id, next_id + 1
+        ids[i] = hit
+    clear = np.array([s.material is not None and s.material.kind in ("dielectric", "thin_dielectric")
+                      for s in record.shapes], bool)
+    return ids, clear
+
+
+def objects_in_room(record: SceneRecord, objects: np.ndarray, room: int) -> int:
+    """Distinct objects of a room (of the house when the source has no rooms or room < 0)."""
+    rooms = np.array([s.room for s in record.shapes])
+    keep = objects >= 0
+    if record.rooms and room >= 0:
+        keep &= rooms == room
+    return int(len(np.unique(objects[keep])))
+
+
 def view_figures(
-    scene: mi.Scene, pose: dict[str, Any], width: int, height: int, grid: int = 16, labels: Sequence[str] | None = None
+    scene: mi.Scene, pose: dict[str, Any], width: int, height: int, grid: int = 16, labels: Sequence[str] | None = None,
+    objects: np.ndarray | None = None, see_through: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """Centre-ray wall distance and the largest single-shape share of a ``grid``-wide ray grid."""
+    """Centre-ray wall distance, the largest single-shape share of a ``grid``-wide ray grid, objects seen."""
     rows = max(1, int(round(grid * height / width)))
     v, u = np.meshgrid((np.arange(rows) + 0.5) / rows * height, (np.arange(grid) + 0.5) / grid * width, indexing="ij")
     u = np.append(u.ravel(), width / 2.0)
     v = np.append(v.ravel(), height / 2.0)
     dirs = pixel_directions(pose_frame(pose), pose["fov_deg"], width, height, u, v)
     hits = cast_rays(scene, np.asarray(pose["origin"], np.float64)[None], dirs)
-    grid_idx = hits.shape_index[:-1]
+    index = hits.shape_index.copy()
+    if see_through is not None and len(see_through):
+        index[(index >= 0) & see_through[np.clip(index, 0, len(see_through) - 1)]] = -1
+    grid_idx = index[:-1]
     total = len(grid_idx)
     shapes, counts = np.unique(grid_idx[grid_idx >= 0], return_counts=True)
     top = int(np.argmax(counts)) if len(counts) else -1
     dominant = int(shapes[top]) if top >= 0 else -1
+    seen = objects[shapes[shapes < len(objects)]] if objects is not None else np.zeros(0, np.int64)
     return {
-        "wall_distance_m": float(hits.t[-1]),  # inf when the centre ray escapes (window)
+        "visible_objects": int(len(np.unique(seen[seen >= 0]))),
+        "surfaces": int(len(shapes)),
+        "wall_distance_m": float(hits.t[-1]) if index[-1] >= 0 else float("inf"),  # inf: escapes (window)
         "max_surface_fraction": float(counts[top] / total) if top >= 0 else 0.0,
         "hit_fraction": float(np.mean(grid_idx >= 0)),
         "dominant_shape": dominant,
@@ -70,9 +114,10 @@ def placement_reason(floor: tuple[float, float] | None, inside: float, min_insid
 
 
 def rejection_reason(
-    figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float, min_hit_fraction: float = 0.5
+    figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float, min_hit_fraction: float = 0.5,
+    min_visible_objects: int = 0,
 ) -> str | None:
-    """Why a view is unusable, or None."""
+    """Why a view is unusable, or None (``min_visible_objects``: already capped at the room's objects)."""
     if figures["hit_fraction"] < min_hit_fraction:
         share = f"{figures['hit_fraction']:.0%}"
         return f"the view is mostly outside ({share} of rays hit geometry < {min_hit_fraction:.0%})"
@@ -83,6 +128,8 @@ def rejection_reason(
             f"one surface fills {figures['max_surface_fraction']:.0%} of the view "
             f"(> {max_single_surface_fraction:.0%})"
         )
+    if figures.get("visible_objects", 0) < min_visible_objects:
+        return f"sees {figures.get('visible_objects', 0)} object(s) (< {min_visible_objects})"
     return None
 
 
@@ -137,10 +184,13 @@ def sample_viewpoints(
     min_wall_distance: float = 0.5,
     max_single_surface_fraction: float = 0.7,
     min_hit_fraction: float = 0.5,
+    min_visible_objects: int = 0,
     min_headroom: float = 2.0,
     min_inside: float = 0.7,
     probe_res: int = 16,
     labels: Sequence[str] | None = None,
+    objects: np.ndarray | None = None,
+    see_through: np.ndarray | None = None,
 ) -> list[tuple[dict[str, Any] | None, dict[str, Any]]]:
     """``count`` candidate views of a room (a bounding box or a ``FoundRoom``): ``(pose or None, validity)``.
 
@@ -169,15 +219,18 @@ def sample_viewpoints(
         reason = placement_reason(floor, inside, min_inside)
         figures: dict[str, Any] = {}
         if reason is None:
-            figures = view_figures(scene, pose, width, height, probe_res, labels)
-            reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction)
+            figures = view_figures(scene, pose, width, height, probe_res, labels, objects, see_through)
+            reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction,
+                                      min_visible_objects)
         validity = {"valid": reason is None, "reason": reason, **placed, **figures, "candidate": pose}
         out.append((pose if reason is None else None, validity))
     return out
 
 
 def supplied_figures(scene: mi.Scene, pose: dict[str, Any], width: int, height: int,
-                     labels: Sequence[str] | None = None) -> dict[str, Any]:
+                     labels: Sequence[str] | None = None, objects: np.ndarray | None = None,
+                     see_through: np.ndarray | None = None) -> dict[str, Any]:
     """The view figures of a source's own camera plus its inside fraction (recorded, not judged)."""
     inside = float(inside_fraction(scene, np.asarray(pose["origin"], np.float64)[None])[0])
-    return {"inside_fraction": inside, **view_figures(scene, pose, width, height, labels=labels)}
+    return {"inside_fraction": inside, **view_figures(scene, pose, width, height, labels=labels, objects=objects,
+                                                      see_through=see_through)}

@@ -26,6 +26,7 @@ class Part:
     hi: tuple[float, float, float]
     label: str = "furniture"
     emissive: bool = False
+    slot: str = "body"  # the material slot of the house palette (svlight.scenes.materials)
 
     def mesh(self) -> Mesh:
         return box_mesh(self.lo, self.hi)
@@ -45,6 +46,12 @@ class Piece:
 
     def height(self) -> float:
         return float(max(p.hi[1] for p in self.parts))
+
+    def box(self) -> tuple[float, float, float, float, float, float]:
+        """(x0, y0, z0, x1, y1, z1) of all parts."""
+        lo = np.min([p.lo for p in self.parts], axis=0)
+        hi = np.max([p.hi for p in self.parts], axis=0)
+        return (float(lo[0]), float(lo[1]), float(lo[2]), float(hi[0]), float(hi[1]), float(hi[2]))
 
 
 def _box(name: str, x0: float, y0: float, z0: float, x1: float, y1: float, z1: float, **kw) -> Part:

@@ -1,4 +1,5 @@
-"""Procedural houses: box rooms on a grid, doors, windows, furniture and ceiling lights.
+"""Procedural houses in two styles: ``homes`` (furnished, textured; ``svlight.scenes.homes``) and
+``boxes`` (the original plain box rooms, kept for the committed smoke house), described here.
 
 ``generate_house`` is deterministic for a seed (one ``numpy.random.default_rng(seed)``
 drives every draw, in a fixed order). Layout:
@@ -28,7 +29,7 @@ from svlight.scenes.furniture import KINDS, Piece, place, sample_piece, table
 from svlight.scenes.record import Room, SceneRecord, Shape
 from svlight.scenes.walls import Mesh, Rect2, opening_mesh, rectangle, wall_frame, wall_mesh, wall_point
 
-GENERATOR_VERSION = 1  # bump when the same (params, seed) would give a different house
+GENERATOR_VERSION = 2  # bump when the same (params, seed) would give a different house
 
 _LUMA = np.array([0.2126, 0.7152, 0.0722])
 _WARM_WHITE = np.array([1.0, 0.78, 0.56])
@@ -46,12 +47,15 @@ class ProceduralParams:
     max_rooms: int = 4
     room_size: tuple[float, float] = (3.0, 6.0)  # column width / row depth range, m
     room_height: tuple[float, float] = (2.5, 3.0)
-    furniture_per_room: tuple[int, int] = (1, 4)
+    furniture_per_room: tuple[int, int] = (6, 14)
     window_probability: float = 0.6  # per exterior wall
     lamp_probability: float = 0.3
     light_base_radiance: float = 0.05
     lights_per_room: tuple[int, int] = (1, 2)
     n_rooms: int | None = None  # force a room count
+    style: str = "homes"  # "homes" (svlight.scenes.homes) or "boxes" (plain box rooms, below)
+    l_shape_probability: float = 0.4  # homes: per room with a free exterior corner
+    glass_panes: bool = True  # homes: a thin glass pane in every window
 
 
 @dataclass
@@ -76,6 +80,12 @@ def params_to_json(params: ProceduralParams) -> dict[str, Any]:
 
 def generate_house(house_id: str, seed: int, params: ProceduralParams = ProceduralParams()) -> SceneRecord:
     """One procedural house; the same (seed, params) always gives the same record."""
+    if params.style == "homes":
+        from svlight.scenes.homes import generate_homes
+
+        return generate_homes(house_id, seed, params)
+    if params.style != "boxes":
+        raise ValueError(f"procedural style {params.style!r} is not one of homes, boxes")
     rng = np.random.default_rng(seed)
     cells, xs, zs, height = _layout(rng, params)
     rooms = [

@@ -16,7 +16,8 @@ from svlight.scenes.record import SceneRecord
 
 HOUSE_ID = "two_room_house"
 FIRST_SEED = 20190601
-PARAMS = ProceduralParams(n_rooms=2, furniture_per_room=(1, 2), lamp_probability=0.0, lights_per_room=(1, 1))
+PARAMS = ProceduralParams(n_rooms=2, furniture_per_room=(1, 2), lamp_probability=0.0, lights_per_room=(1, 1),
+                          style="boxes")
 
 
 def _is_smoke_house(record: SceneRecord) -> bool:

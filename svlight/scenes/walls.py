@@ -165,3 +165,18 @@ def face_normals(verts: np.ndarray, faces: np.ndarray) -> np.ndarray:
     v = np.asarray(verts, np.float64)[np.asarray(faces)]
     n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+
+
+def planar_uvs(verts: np.ndarray, faces: np.ndarray, metres_per_repeat: float = 1.0) -> np.ndarray:
+    """Texture coordinates by projecting each vertex on the plane its face is most parallel to.
+
+    Meant for meshes whose faces do not share vertices across planes (``box_mesh``, walls): every
+    vertex takes the dominant axis of the last face using it; u, v are world metres divided by
+    ``metres_per_repeat`` (floors: x, z; walls: along the wall, y up).
+    """
+    v = np.asarray(verts, np.float64)
+    axis = np.zeros(len(v), np.int64)
+    axis[np.asarray(faces).reshape(-1)] = np.repeat(np.argmax(np.abs(face_normals(v, faces)), axis=1), 3)
+    u = np.where(axis == 0, v[:, 2], v[:, 0])
+    w = np.where(axis == 1, v[:, 2], v[:, 1])
+    return (np.stack([u, w], axis=1) / float(metres_per_repeat)).astype(np.float32)

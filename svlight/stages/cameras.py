@@ -29,7 +29,7 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.cameras import house_rooms, sample_viewpoints, supplied_figures
+    from svlight.render.cameras import house_rooms, objects_in_room, sample_viewpoints, scene_objects, supplied_figures
     from svlight.render.scene_builder import build_scene
     from svlight.render.variant import activate, choose_variant
 
@@ -38,19 +38,22 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
+    objects, see_through = scene_objects(record)
     rooms = house_rooms(scene, record, min_headroom=cfg.min_headroom_m, min_inside=cfg.min_inside_fraction,
                         min_wall_distance=cfg.min_wall_distance, min_room_area=cfg.min_room_area_m2)
     rows: list[dict[str, Any]] = []
     reasons: Counter[str] = Counter()
     for room, region in rooms:
         kept = 0
+        wanted_objects = min(cfg.min_visible_objects, objects_in_room(record, objects, room))
         for attempt in range(cfg.max_tries):
             (pose, validity), = sample_viewpoints(
                 scene, region, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=cfg.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
-                min_hit_fraction=cfg.min_hit_fraction, min_headroom=cfg.min_headroom_m,
-                min_inside=cfg.min_inside_fraction, labels=labels)
+                min_hit_fraction=cfg.min_hit_fraction, min_visible_objects=wanted_objects,
+                min_headroom=cfg.min_headroom_m, min_inside=cfg.min_inside_fraction, labels=labels,
+                objects=objects, see_through=see_through)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
@@ -66,7 +69,8 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     for i, v in enumerate(record.viewpoints):
         pose = {"origin": v.origin, "target": v.target, "up": v.up, "fov_deg": v.fov_deg}
         rows.append(_row(ctx, f"{ctx.unit_id}-s{i}", -1, pose, True, supplied_figures(scene, pose, rcfg.width,
-                                                                                      rcfg.height, labels)))
+                                                                                      rcfg.height, labels, objects,
+                                                                                      see_through)))
     if not any(r.get("status", "ok") == "ok" for r in rows):
         summary = ", ".join(f"{n}x {k}" for k, n in reasons.most_common()) or "no walkable floor found"
         raise Rejected(f"no valid view in {len(rows)} candidate(s) over {len(rooms)} room(s): {summary}")
@@ -79,7 +83,7 @@ def _reason_kind(reason: str) -> str:
 
 STAGE = Stage(
     name="cameras",
-    version=2,
+    version=3,
     inputs=("lights",),
     config=("cameras", "camera_render.width", "camera_render.height"),
     unit="scene variant",
