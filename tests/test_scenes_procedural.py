@@ -1,4 +1,6 @@
-"""Procedural houses: determinism, closed rooms, openings, furniture placement, lights."""
+"""Procedural houses of the boxes style: determinism, closed rooms, openings, furniture, lights.
+
+The homes style is tested in test_scenes_homes.py."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from svlight.scenes.validate import validate_record
 from svlight.scenes.walls import face_normals
 
 SEEDS = range(12)
+BOXES = ProceduralParams(style="boxes", furniture_per_room=(1, 4))
 
 
 def _triangles(record: SceneRecord, keep=lambda s: True) -> np.ndarray:
@@ -58,16 +61,16 @@ def _same(a: SceneRecord, b: SceneRecord) -> bool:
 
 
 def test_same_seed_gives_the_same_house_and_other_seeds_differ() -> None:
-    a, b = generate_house("h", 7), generate_house("h", 7)
+    a, b = generate_house("h", 7, BOXES), generate_house("h", 7, BOXES)
     assert _same(a, b)
-    others = [generate_house("h", s) for s in (8, 9)]
+    others = [generate_house("h", s, BOXES) for s in (8, 9)]
     assert not any(_same(a, o) for o in others)
     assert len({round(float(o.bbox()[1][0]), 6) for o in [a, *others]}) == 3
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_house_is_valid_labelled_and_named(seed: int) -> None:
-    record = generate_house(f"h{seed}", seed)
+    record = generate_house(f"h{seed}", seed, BOXES)
     validate_record(record, f"seed {seed}")
     labels = {s.label for s in record.shapes}
     assert {"wall", "floor", "ceiling", "window", "furniture"} <= labels <= set(LABELS)
@@ -85,7 +88,7 @@ def test_house_is_valid_labelled_and_named(seed: int) -> None:
 
 
 def test_every_house_has_a_window_even_when_windows_are_unlikely() -> None:
-    params = ProceduralParams(window_probability=0.0)
+    params = ProceduralParams(style="boxes", furniture_per_room=(1, 4), window_probability=0.0)
     for seed in range(20):
         windows = [s for s in generate_house("h", seed, params).shapes if s.is_window]
         assert len(windows) == 1
@@ -93,7 +96,8 @@ def test_every_house_has_a_window_even_when_windows_are_unlikely() -> None:
 
 def test_room_count_can_be_forced_and_rooms_tile_the_floor() -> None:
     for n in (1, 2, 3, 5):
-        record = generate_house("h", 11, ProceduralParams(n_rooms=n, max_rooms=2))
+        record = generate_house("h", 11, BOXES.__class__(style="boxes", furniture_per_room=(1, 4),
+                                                                n_rooms=n, max_rooms=2))
         assert len(record.rooms) == n
         for room in record.rooms:
             floor = next(s for s in record.shapes if s.name == f"room{room.index}_floor")
@@ -105,7 +109,7 @@ def test_room_count_can_be_forced_and_rooms_tile_the_floor() -> None:
 
 @pytest.mark.parametrize("seed", [0, 3, 5])
 def test_rooms_are_closed_except_for_windows(seed: int) -> None:
-    record = generate_house("h", seed, ProceduralParams(n_rooms=3))
+    record = generate_house("h", seed, ProceduralParams(style="boxes", furniture_per_room=(1, 4), n_rooms=3))
     solid = _triangles(record, lambda s: not s.is_window)
     windows = _triangles(record, lambda s: s.is_window)
     dirs = _sphere_dirs(300)
@@ -126,7 +130,7 @@ def test_rooms_are_closed_except_for_windows(seed: int) -> None:
 
 
 def test_doors_are_open_between_rooms() -> None:
-    record = generate_house("h", 4, ProceduralParams(n_rooms=4))
+    record = generate_house("h", 4, ProceduralParams(style="boxes", furniture_per_room=(1, 4), n_rooms=4))
     solid = _triangles(record, lambda s: not s.is_window)
     doors = [o for o in record.meta["openings"] if o["kind"] == "door"]
     assert len(doors) >= 3  # a connected 4-room grid has at least 3 shared walls
@@ -146,7 +150,7 @@ def test_doors_are_open_between_rooms() -> None:
 
 
 def test_no_coincident_architecture() -> None:
-    record = generate_house("h", 2, ProceduralParams(n_rooms=4))
+    record = generate_house("h", 2, ProceduralParams(style="boxes", furniture_per_room=(1, 4), n_rooms=4))
     arch = [s for s in record.shapes if s.label in ("wall", "floor", "ceiling", "window")]
 
     def plane(shape):
@@ -187,7 +191,7 @@ def _overlap(a, b) -> bool:
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_furniture_inside_its_room_apart_and_clear_of_doors(seed: int) -> None:
-    record = generate_house("h", seed)
+    record = generate_house("h", seed, BOXES)
     pieces = _boxes(record)
     assert all(any(p["room"] == r.index for p in pieces) for r in record.rooms)  # >= 1 piece per room
     for p in pieces:
@@ -210,7 +214,7 @@ def test_furniture_inside_its_room_apart_and_clear_of_doors(seed: int) -> None:
 
 
 def test_tables_have_free_space_under_the_top() -> None:
-    params = ProceduralParams(n_rooms=2, furniture_per_room=(3, 4))
+    params = ProceduralParams(style="boxes", n_rooms=2, furniture_per_room=(3, 4))
     tables = []
     for seed in range(6):
         record = generate_house("h", seed, params)
@@ -231,7 +235,8 @@ def test_tables_have_free_space_under_the_top() -> None:
 
 
 def test_ceiling_lights_hang_1cm_below_the_ceiling_facing_down() -> None:
-    params = ProceduralParams(light_base_radiance=0.2, lights_per_room=(2, 2))
+    params = ProceduralParams(style="boxes", furniture_per_room=(1, 4), light_base_radiance=0.2,
+                              lights_per_room=(2, 2))
     record = generate_house("h", 1, params)
     lights = [s for s in record.shapes if re.match(r"room\d+_light_\d+$", s.name)]
     assert len(lights) == 2 * len(record.rooms)
@@ -247,7 +252,8 @@ def test_ceiling_lights_hang_1cm_below_the_ceiling_facing_down() -> None:
 
 
 def test_floor_lamps_have_an_emissive_shade() -> None:
-    record = generate_house("h", 0, ProceduralParams(lamp_probability=1.0, n_rooms=2))
+    params = ProceduralParams(style="boxes", furniture_per_room=(1, 4), lamp_probability=1.0, n_rooms=2)
+    record = generate_house("h", 0, params)
     shades = [s for s in record.shapes if s.name.endswith("_shade")]
     assert len(shades) >= 1 and all(s.label == "light" and s.is_emitter for s in shades)
     poles = [s for s in record.shapes if s.name.endswith("_pole")]
@@ -255,6 +261,6 @@ def test_floor_lamps_have_an_emissive_shade() -> None:
 
 
 def test_small_rooms_still_give_valid_houses() -> None:
-    params = ProceduralParams(room_size=(1.5, 2.0), room_height=(2.2, 2.3), max_rooms=6, furniture_per_room=(0, 3))
+    params = ProceduralParams(style="boxes", room_size=(1.5, 2.0), room_height=(2.2, 2.3), max_rooms=6, furniture_per_room=(0, 3))
     for seed in range(10):
         validate_record(generate_house("h", seed, params), f"seed {seed}")

@@ -269,8 +269,8 @@ def dining_group(rng: np.random.Generator) -> Group:
     t = table(rng)
     x0, z0, x1, z1 = t.footprint()
     pieces = [t]
-    per_side = max(1, int((x1 - x0) / 0.6))
-    xs = np.linspace(x0, x1, per_side + 2)[1:-1]
+    per_side = max(1, int((x1 - x0) / 0.6))  # chairs are at most 0.5 m wide: 0.6 m apart
+    xs = np.linspace(x0 + 0.3, x1 - 0.3, per_side) if per_side > 1 else np.array([0.5 * (x0 + x1)])
     for side, turns in ((1, 2), (-1, 0)):  # chairs face the table: their back away from it
         for cx in xs:
             c = chair(rng)

@@ -87,10 +87,10 @@ def generate_homes(house_id: str, seed: int, params: Any) -> SceneRecord:
     openings = _architecture(record, walls, heights, finishes, palette, params)
     pieces_meta: list[dict[str, Any]] = []
     for room in rooms:
-        zones = _zones(walls, room.index) + ([(*notches[room.index][:2], 0.0, *notches[room.index][2:], _TOP)]
-                                             if room.index in notches else [])
-        placed = _furnish(rng, room, kinds[room.index], zones, params)
-        placed += _ceiling_lights(rng, room, placed, params)
+        n = notches.get(room.index)
+        notch = [(n[0], 0.0, n[1], n[2], _TOP, n[3])] if n is not None else []
+        placed = _furnish(rng, room, kinds[room.index], _zones(walls, room.index) + notch, params)
+        placed += _ceiling_lights(rng, room, placed, params, notch)
         for name, piece in placed:
             _piece_shapes(record, name, piece, room.index, palette, lambda: _emission(rng, params))
             lo, hi = piece.box()[:3], piece.box()[3:]
@@ -366,11 +366,12 @@ def _furnish(rng, room: Room, kind: str, zones: list[Box], params) -> list[tuple
     return out
 
 
-def _ceiling_lights(rng, room: Room, placed: list[tuple[str, Piece]], params) -> list[tuple[str, Piece]]:
-    """Pendants (one above a dining table) and flush panels, clear of furniture and each other."""
+def _ceiling_lights(rng, room: Room, placed: list[tuple[str, Piece]], params,
+                    blocked: list[Box]) -> list[tuple[str, Piece]]:
+    """Pendants (one above a dining table) and flush panels, clear of furniture, the notch and each other."""
     (x0, _, z0), (x1, h, z1) = room.bbox_min, room.bbox_max
     lo, hi = params.lights_per_room
-    boxes = [p.box() for _, p in placed]
+    boxes = [p.box() for _, p in placed] + list(blocked)
     out: list[tuple[str, Piece]] = []
     tables = [p for n, p in placed if p.kind == "table"]
     panels = 0
