@@ -12,6 +12,7 @@ one view per house with every emitter at e = 300 (lamps only, the calibration re
 from __future__ import annotations
 
 import os
+import re
 from collections import Counter, defaultdict
 from collections.abc import Sequence
 from typing import Any
@@ -60,6 +61,11 @@ def house_stats(record: SceneRecord, cameras: Any | None = None, rng: np.random.
     return out
 
 
+def _reason_kind(reason: str) -> str:
+    """A rejection reason without its figures ("one surface fills N% of the view")."""
+    return re.sub(r"\s+", " ", re.sub(r"\d+(\.\d+)?%?", "N", reason.split("(")[0])).strip()
+
+
 def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, height: int,
            luminance: tuple[int, int] | None) -> dict[str, Any]:
     from svlight.render.cameras import house_rooms, objects_in_room, sample_viewpoints, scene_objects
@@ -82,7 +88,7 @@ def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, 
                 min_visible_objects=wanted, min_headroom=cfg.min_headroom_m, min_inside=cfg.min_inside_fraction,
                 labels=labels, objects=objects, see_through=see_through)
             if pose is None:
-                reasons[v["reason"].split("(")[0].strip()] += 1
+                reasons[_reason_kind(v["reason"])] += 1
                 continue
             views.append({"room": room, "visible_objects": v["visible_objects"],
                           "max_surface_fraction": v["max_surface_fraction"], "surfaces": v["surfaces"]})
@@ -100,6 +106,26 @@ def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, 
         rgb = render_camera(record, poses[0], width=w, height=w * 3 // 4, spp=spp, emission_scale=scale)["rgb"]
         lum = exposure_stats(rgb)["median_luminance"]
     return {"views": views, "rejections": dict(reasons), "median_luminance": lum}
+
+
+def collect(cfg: Any, luminance: tuple[int, int] | None = None, seed: int = 2019,
+            limit: int = 0) -> tuple[list[dict[str, Any]], list[str]]:
+    """(statistics, one-line errors) of every house a build config lists (its scenes, cameras, image size)."""
+    from svlight.scenes.record import SceneError
+    from svlight.scenes.sources import list_houses, load_house
+
+    rng = np.random.default_rng(seed)
+    stats, errors = [], []
+    refs = list_houses(cfg.scenes)
+    for ref in refs[:limit] if limit > 0 else refs:
+        try:
+            record = load_house(ref, cfg.scenes)
+        except SceneError as e:
+            errors.append(str(e))
+            continue
+        stats.append(house_stats(record, cfg.cameras, rng, cfg.camera_render.width, cfg.camera_render.height,
+                                 luminance))
+    return stats, errors
 
 
 def summary(stats: Sequence[dict[str, Any]]) -> dict[str, dict[str, Any]]:

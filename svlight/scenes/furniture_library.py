@@ -19,6 +19,9 @@ import numpy as np
 from svlight.scenes.furniture import Part, Piece, place
 
 
+PENDANT_CLEARANCE_M = 2.05
+
+
 @dataclass(frozen=True)
 class Group:
     pieces: tuple[Piece, ...]
@@ -234,6 +237,8 @@ def table_lamp(rng: np.random.Generator) -> Piece:
 def pendant(rng: np.random.Generator, ceiling: float) -> Piece:
     """A pendant lamp hanging from a ceiling at height ``ceiling``: cord and a glowing shade."""
     drop, s, sh = rng.uniform(0.5, 0.8), rng.uniform(0.3, 0.5), rng.uniform(0.2, 0.3)
+    # Above head and camera height (cameras stand up to 1.8 m): the shade's bottom at >= 2.05 m.
+    drop = max(min(drop, ceiling - PENDANT_CLEARANCE_M), sh + 0.1)
     bottom = ceiling - drop
     parts = [_b("cord", "metal", -0.006, bottom + sh, -0.006, 0.006, ceiling - 0.001, 0.006),
              _b("shade", "shade", -s / 2, bottom, -s / 2, s / 2, bottom + sh, s / 2, label="light", emissive=True)]
