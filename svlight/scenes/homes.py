@@ -34,7 +34,7 @@ import numpy as np
 
 from svlight.scenes import furniture_library as lib
 from svlight.scenes.furniture import Piece, place
-from svlight.scenes.materials import Finish, add_finish, ceiling_finish, floor_finish, house_palette, wall_finish
+from svlight.scenes.materials import Finish, TextureBank, add_finish, ceiling_finish, floor_finish, house_palette, wall_finish
 from svlight.scenes.record import Room, SceneRecord, Shape
 from svlight.scenes.walls import Mesh, Rect2, box_mesh, merge_meshes, opening_mesh, planar_uvs, rectangle, wall_frame
 from svlight.scenes.walls import wall_mesh, wall_point
@@ -80,8 +80,9 @@ def generate_homes(house_id: str, seed: int, params: Any) -> SceneRecord:
     _openings(rng, walls, heights, params)
 
     record = SceneRecord(house_id=house_id, source="procedural", shapes=[], rooms=rooms)
-    palette = house_palette(rng)
-    finishes = [(floor_finish(rng, k), wall_finish(rng), ceiling_finish(rng)) for k in kinds]
+    bank = TextureBank(rng)
+    palette = house_palette(rng, bank)
+    finishes = [(floor_finish(rng, bank, k), wall_finish(rng, bank), ceiling_finish(rng, bank)) for k in kinds]
     for room in rooms:
         _floor_and_ceiling(record, room, notches.get(room.index), finishes[room.index])
     openings = _architecture(record, walls, heights, finishes, palette, params)

@@ -47,56 +47,82 @@ def _hsv(rng: np.random.Generator, s: tuple[float, float], v: tuple[float, float
     return tuple(float(c) ** 2.2 for c in rgb)  # picked in display space, stored linear
 
 
-def textured(rng: np.random.Generator, kind: str, texture_kind: str, colour, metres: float, **material) -> Finish:
-    """A finish whose texture of ``texture_kind`` carries ``colour`` (base colour stays white)."""
-    px = GENERATORS[texture_kind](rng, colour)
-    tex = Texture.from_pixels(px)
-    return Finish(Material(kind=kind, base_color=(1.0, 1.0, 1.0), base_color_texture=tex.key, name=texture_kind,
-                           **material), tex, metres)
+class TextureBank:
+    """One neutral texture per texture kind and house, tinted per finish through the base colour.
+
+    Sharing keeps a house to a handful of stored textures (one Zarr array each) however many rooms
+    and slots use them; the base colour is chosen so that base colour x texture mean is the
+    wanted albedo, capped so that no texel's albedo exceeds ``MAX_ALBEDO``.
+    """
+
+    MAX_ALBEDO = 0.95
+    NEUTRAL = (0.5, 0.5, 0.5)
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self._made: dict[str, tuple[Texture, np.ndarray, float]] = {}
+
+    def get(self, texture_kind: str) -> tuple[Texture, np.ndarray, float]:
+        """(texture, its linear mean RGB, its brightest texel relative to the mean)."""
+        if texture_kind not in self._made:
+            tex = Texture.from_pixels(GENERATORS[texture_kind](self.rng, self.NEUTRAL))
+            lin = tex.linear()[:, :, :3]
+            mean = lin.reshape(-1, 3).mean(axis=0)
+            self._made[texture_kind] = (tex, mean, float((lin / mean).max()))
+        return self._made[texture_kind]
+
+
+def textured(bank: TextureBank, kind: str, texture_kind: str, colour, metres: float, **material) -> Finish:
+    """A finish of ``kind`` whose shared ``texture_kind`` texture is tinted to mean albedo ``colour``."""
+    tex, mean, peak = bank.get(texture_kind)
+    base = np.asarray(colour, np.float64) / mean
+    base = np.minimum(base, TextureBank.MAX_ALBEDO / (peak * mean))
+    return Finish(Material(kind=kind, base_color=tuple(round(float(c), 6) for c in base), base_color_texture=tex.key,
+                           name=texture_kind, **material), tex, metres)
 
 
 def plain(kind: str, colour, name: str, **material) -> Finish:
     return Finish(Material(kind=kind, base_color=tuple(float(c) for c in colour), name=name, **material))
 
 
-def floor_finish(rng: np.random.Generator, room_kind: str) -> Finish:
+def floor_finish(rng: np.random.Generator, bank: TextureBank, room_kind: str) -> Finish:
     """Varnished planks in most rooms, glossy tiles or carpet in some."""
     u = rng.random()
     if room_kind == "dining" and u < 0.5 or u < 0.15:
         colour = _jitter(rng, (0.55, 0.52, 0.48) if rng.random() < 0.5 else (0.35, 0.33, 0.32), 0.2)
-        return textured(rng, "plastic", "tiles", colour, float(rng.uniform(0.8, 1.6)),
+        return textured(bank, "plastic", "tiles", colour, float(rng.uniform(0.8, 1.6)),
                         roughness=float(rng.uniform(0.05, 0.2)), specular=0.5)
     if room_kind == "bedroom" and u < 0.4 or u < 0.25:
-        return textured(rng, "diffuse", "carpet", _jitter(rng, _PAINTS[int(rng.integers(len(_PAINTS)))], 0.3),
+        return textured(bank, "diffuse", "carpet", _jitter(rng, _PAINTS[int(rng.integers(len(_PAINTS)))], 0.3),
                         float(rng.uniform(0.6, 1.0)))
     wood = _jitter(rng, _WOODS[int(rng.integers(len(_WOODS)))], 0.15)
-    return textured(rng, "plastic", "wood_planks", wood, float(rng.uniform(0.8, 1.6)),
+    return textured(bank, "plastic", "wood_planks", wood, float(rng.uniform(0.8, 1.6)),
                     roughness=float(rng.uniform(0.15, 0.35)), specular=0.5)  # varnish
 
 
-def wall_finish(rng: np.random.Generator) -> Finish:
+def wall_finish(rng: np.random.Generator, bank: TextureBank) -> Finish:
     colour = _jitter(rng, _PAINTS[int(rng.integers(len(_PAINTS)))], 0.06)
-    return textured(rng, "diffuse", "plaster", colour, float(rng.uniform(0.8, 1.5)))
+    return textured(bank, "diffuse", "plaster", colour, float(rng.uniform(0.8, 1.5)))
 
 
-def ceiling_finish(rng: np.random.Generator) -> Finish:
+def ceiling_finish(rng: np.random.Generator, bank: TextureBank) -> Finish:
     g = float(rng.uniform(0.72, 0.82))
-    return textured(rng, "diffuse", "plaster", (g, g, g * 0.98), 1.2)
+    return textured(bank, "diffuse", "plaster", (g, g, g * 0.98), 1.2)
 
 
-def house_palette(rng: np.random.Generator) -> dict[str, Finish]:
+def house_palette(rng: np.random.Generator, bank: TextureBank) -> dict[str, Finish]:
     """Every furniture slot of ``svlight.scenes.furniture_library`` mapped to a finish for one house."""
     wood = _jitter(rng, _WOODS[int(rng.integers(len(_WOODS)))], 0.15)
     metal = _CONDUCTORS[int(rng.integers(len(_CONDUCTORS)))]
     pal = {
-        "wood": textured(rng, "principled", "wood_grain", wood, 0.6, roughness=float(rng.uniform(0.3, 0.55)),
+        "wood": textured(bank, "principled", "wood_grain", wood, 0.6, roughness=float(rng.uniform(0.3, 0.55)),
                          specular=0.5),
-        "frame_wood": textured(rng, "principled", "wood_grain", _jitter(rng, wood, 0.3), 0.4, roughness=0.4),
-        "fabric": textured(rng, "diffuse", "fabric", _hsv(rng, (0.1, 0.5), (0.3, 0.75)), 0.4),
-        "fabric2": textured(rng, "diffuse", "fabric", _hsv(rng, (0.05, 0.4), (0.35, 0.8)), 0.3),
-        "linen": textured(rng, "diffuse", "fabric", _jitter(rng, (0.78, 0.76, 0.72), 0.05), 0.3),
-        "rug": textured(rng, "diffuse", "carpet", _hsv(rng, (0.2, 0.6), (0.3, 0.7)), 1.5),
-        "canvas": textured(rng, "diffuse", "painting", _hsv(rng, (0.3, 0.8), (0.4, 0.8)), 0.8),
+        "frame_wood": textured(bank, "principled", "wood_grain", _jitter(rng, wood, 0.3), 0.4, roughness=0.4),
+        "fabric": textured(bank, "diffuse", "fabric", _hsv(rng, (0.1, 0.5), (0.3, 0.75)), 0.4),
+        "fabric2": textured(bank, "diffuse", "fabric", _hsv(rng, (0.05, 0.4), (0.35, 0.8)), 0.3),
+        "linen": textured(bank, "diffuse", "fabric", _jitter(rng, (0.78, 0.76, 0.72), 0.05), 0.3),
+        "rug": textured(bank, "diffuse", "carpet", _hsv(rng, (0.2, 0.6), (0.3, 0.7)), 1.5),
+        "canvas": textured(bank, "diffuse", "painting", _hsv(rng, (0.3, 0.8), (0.4, 0.8)), 0.8),
         "metal": plain("conductor", (1.0, 1.0, 1.0), f"metal_{metal}", conductor=metal,
                        roughness=float(rng.uniform(0.15, 0.4))),
         "frame_metal": plain("conductor", (1.0, 1.0, 1.0), "metal_Al", conductor="Al", roughness=0.3),
