@@ -102,3 +102,55 @@ def test_candidates_outside_or_without_floor_are_rejected_with_their_reason():
             assert 0 <= o[0] <= 6 and 0 <= o[2] <= 5 and 1.2 <= o[1] <= 1.8
     assert placement_reason((0.0, 2.7), 0.4, 0.7) == "outside the house (40% of rays hit geometry < 70%)"
     assert placement_reason(None, 1.0, 0.7) == "no walkable floor under the camera"
+
+
+def _room_with_boxes(n: int):
+    from render_scenes import box_shapes
+
+    boxes = []
+    for i in range(n):  # n boxes in a row along x, in front of the -Z wall
+        boxes += box_shapes((0.6 + 1.1 * i, 0.0, 0.4), (1.4 + 1.1 * i, 0.8, 1.0), inward=False, name=f"box{i}",
+                            label="furniture", room=0)
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0), extra=boxes)
+    room.meta["pieces"] = [{"name": f"box{i}", "kind": "cabinet", "room": 0} for i in range(n)]
+    return room
+
+
+def test_objects_seen_are_counted_per_piece_and_too_few_are_rejected():
+    from svlight.render.cameras import objects_in_room, scene_objects
+
+    room = _room_with_boxes(4)
+    objects, clear = scene_objects(room)
+    assert objects_in_room(room, objects, 0) == 4 and not clear.any()
+    assert sorted(set(objects[objects >= 0].tolist())) == [0, 1, 2, 3]  # six faces, one object
+    scene = build_scene(room)
+    pose = {"origin": [3.0, 1.5, 4.5], "target": [3.0, 0.9, 0.0], "up": [0, 1, 0], "fov_deg": 70.0}
+    fig = view_figures(scene, pose, 640, 480, 16, objects=objects, see_through=clear)
+    assert fig["visible_objects"] == 4 and fig["surfaces"] >= 6
+    away = {"origin": [3.0, 1.5, 1.5], "target": [3.0, 1.5, 5.0], "up": [0, 1, 0], "fov_deg": 50.0}
+    fig_away = view_figures(scene, away, 640, 480, 16, objects=objects, see_through=clear)
+    assert fig_away["visible_objects"] == 0
+    assert rejection_reason(fig_away, 0.5, 1.0, 0.5, 3) == "sees 0 object(s) (< 3)"
+    assert rejection_reason(fig, 0.5, 1.0, 0.5, 3) is None
+
+
+def test_glass_is_looked_through():
+    from render_scenes import quad
+
+    from svlight.render.cameras import scene_objects
+    from svlight.scenes.record import Material
+
+    room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
+    pane = quad((3.0, 1.35, 2.0), (2.9, 0, 0), (0, 1.3, 0), name="pane", label="other")
+    pane.material = Material(kind="thin_dielectric", base_color=(1.0, 1.0, 1.0))
+    room.shapes.append(pane)
+    objects, clear = scene_objects(room)
+    assert clear.tolist() == [False] * 6 + [True]
+    pose = {"origin": [3.0, 1.35, 4.0], "target": [3.0, 1.35, 0.0], "up": [0, 1, 0], "fov_deg": 40.0}
+    scene = build_scene(room)
+    seen = view_figures(scene, pose, 640, 480, 16, objects=objects, see_through=clear)
+    blind = view_figures(scene, pose, 640, 480, 16)
+    # Glass stands in windows: a ray through it leaves the house (counted like a window opening).
+    assert blind["dominant_shape"] == 6 and blind["wall_distance_m"] == pytest.approx(2.0, abs=1e-4)
+    assert seen["dominant_shape"] != 6 and seen["wall_distance_m"] == float("inf")
+    assert seen["hit_fraction"] < blind["hit_fraction"] == 1.0
