@@ -12,9 +12,10 @@ image centre hits a surface closer than ``min_wall_distance``, when one shape ta
 ``max_single_surface_fraction`` of a low-resolution grid of camera rays, when fewer than
 ``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window), or when the
 grid sees fewer than ``min_visible_objects`` objects (a view of bare walls and floor; a room with
-fewer objects than that asks for all of them). An object is a furniture piece or lamp of the
-source (procedural houses list them in ``meta["pieces"]``; other sources: each shape labelled
-furniture or light); it is seen when at least one grid ray hits it first. Glass (dielectric
+fewer objects than that asks for all of them; a bare room asks for none). An object is a piece
+of furniture of the source (procedural houses list them in ``meta["pieces"]``, lamps included
+through their furniture-labelled parts; other sources: each shape labelled furniture); it is
+seen when at least one grid ray hits one of its shapes first. Glass (dielectric
 materials) is looked through: a ray hitting it counts as leaving the house, not as a surface.
 """
 
@@ -41,7 +42,7 @@ def view_direction(yaw_deg: float, pitch_deg: float) -> np.ndarray:
     return np.array([-np.cos(pitch) * np.sin(yaw), np.sin(pitch), -np.cos(pitch) * np.cos(yaw)])
 
 
-OBJECT_LABELS = ("furniture", "light")
+OBJECT_LABELS = ("furniture",)  # lamps count through their furniture parts (pole, base, cord)
 
 
 def scene_objects(record: SceneRecord) -> tuple[np.ndarray, np.ndarray]:
