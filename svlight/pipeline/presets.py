@@ -16,7 +16,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         "scenes": {"source": "procedural", "n_houses": 8, "procedural": {"max_rooms": 3}},
         "panoramas": {"count": 8, "height": 64, "width": 128},
         "cameras": {"per_room": 1},
-        "camera_render": {"width": 320, "height": 240, "spp": 64},
+        # 32 spp: a furnished homes-style view costs ~1.8x a boxes-style one (benchmarks/bench_homes_render.py)
+        "camera_render": {"width": 320, "height": 240, "spp": 32},
         "probes": {"face_size": 16, "spp": 256},
         "sh": {"batch_size": 32},
     },
