@@ -31,5 +31,5 @@ def test_house_statistics_of_a_procedural_house_and_the_page(tmp_path: Path) -> 
     assert fig["procedural"]["kept_views"] == len(stats["views"]) and fig["other"]["kept_views"] == 0
     page = write_page([stats], str(tmp_path / "page"))
     html = Path(page).read_text()
-    assert "source: procedural" in html and "procedural_visible.png" in html
+    assert "Houses: procedural" in html and "procedural_visible.png" in html
     assert (tmp_path / "page" / "procedural_surface.png").stat().st_size > 1000

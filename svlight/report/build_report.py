@@ -320,6 +320,9 @@ def write_report(root: str, out_dir: str, max_images: int = 8, seed: int = 0) ->
     pano = _panorama_section(store, out_dir)
     if pano is not None:
         sections.append(pano)
+    from svlight.report.house_stats import build_stats, source_sections  # house statistics (docs/scenes.md)
+
+    sections += source_sections(build_stats(store), out_dir, prefix="houses_")
     snap = snapshot(store) or {}
     name = snap.get("config", {}).get("build", {}).get("name", "build")
     subtitle = (f"root {store.url} · svlight {snap.get('svlight_version', '?')} · "

@@ -6,11 +6,14 @@ lamps (emitting objects), and, from the cameras stage's own view sampling (cheap
 render), the visible-object count and largest single-surface fraction of every kept view with
 the rejection reasons of the others; optionally the median luminance of a small low-spp render of
 one view per house with every emitter at e = 300 (lamps only, the calibration reference).
-``summary`` gives the per-source figures; ``write_page`` an HTML page with PNG histograms.
+``summary`` gives the per-source figures; ``write_page`` an HTML page with PNG histograms;
+``build_stats`` the same statistics of a build root from what its stages recorded (the QA report's
+house sections: views and image luminance as the build made them).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from collections import Counter, defaultdict
@@ -192,13 +195,13 @@ def _bars(counts: Counter, title: str, path: str) -> str:
     return os.path.basename(path)
 
 
-def write_page(stats: Sequence[dict[str, Any]], out_dir: str, title: str = "House statistics") -> str:
-    """``out_dir/index.html`` with one section per source (tables and PNG histograms); returns its path."""
+def source_sections(stats: Sequence[dict[str, Any]], out_dir: str, prefix: str = "") -> list[Section]:
+    """One report section per source: the summary table and the PNG histograms (written to ``out_dir``)."""
     os.makedirs(out_dir, exist_ok=True)
     sections = []
     for source, fig in summary(stats).items():
         group = [s for s in stats if s["source"] == source]
-        p = f"{source}_"
+        p = f"{prefix}{source}_"
 
         def png(name: str) -> str:
             return os.path.join(out_dir, p + name + ".png")
@@ -228,15 +231,55 @@ def write_page(stats: Sequence[dict[str, Any]], out_dir: str, title: str = "Hous
             Picture(_hist([s["windows"] for s in group], "windows per house", png("windows"), np.arange(-0.5, 15.5)),
                     "windows"),
             Picture(_hist([s["lamps"] for s in group], "lamps per house", png("lamps"), np.arange(-0.5, 40.5)), "lamps"),
-            Picture(_hist(lum, "image median luminance (lamps at e=300)", png("luminance")), "luminance"),
+            Picture(_hist(lum, "image median luminance", png("luminance")), "luminance"),
         ]
         if rejections:
             pics.append(Picture(_bars(rejections, "rejected views by reason", png("rejections")), "rejections"))
         rows = [[k, (", ".join(v) if isinstance(v, list) else v)] for k, v in fig.items()]
-        sections.append(Section(title=f"source: {source}", anchor=source,
+        sections.append(Section(title=f"Houses: {source}", anchor=f"houses-{source}",
+                                intro="How furnished, varied and well viewed the houses are (docs/scenes.md).",
                                 blocks=[Table("summary", ("figure", "value"), rows),
                                         *[Row(pics[i:i + 3]) for i in range(0, len(pics), 3)]]))
+    return sections
+
+
+def write_page(stats: Sequence[dict[str, Any]], out_dir: str, title: str = "House statistics") -> str:
+    """``out_dir/index.html`` with one section per source (tables and PNG histograms); returns its path."""
+    sections = source_sections(stats, out_dir)
     path = os.path.join(out_dir, "index.html")
     with open(path, "w") as f:
         f.write(page_html(title, f"{len(stats)} house(s)", sections))
     return path
+
+
+def build_stats(store: Any) -> list[dict[str, Any]]:
+    """House statistics of a build root from what it made: ingest records, cameras rows, image medians."""
+    from svlight.data_manifests.query import current_table
+    from svlight.pipeline.store import Store
+
+    ingest = current_table(store, "ingest")
+    if ingest is None:
+        return []
+    cams = current_table(store, "cameras", ok_only=False)
+    images = current_table(store, "render_camera")
+    cam_rows = cams.to_pylist() if cams is not None else []
+    lum_by_house: dict[str, list[float]] = defaultdict(list)
+    for r in images.to_pylist() if images is not None else []:
+        lum_by_house[r["house_id"]].append(float(r["median_luminance"]))
+    stats = []
+    for row in ingest.to_pylist():
+        rel = Store.unit_array_rel("ingest", row["unit_key"])
+        record = SceneRecord.from_arrays(store.read_arrays(rel), store.read_attrs(rel))
+        st = house_stats(record)
+        for c in (c for c in cam_rows if c["house_id"] == record.house_id and not c["supplied"]):
+            if c.get("status", "ok") == "ok":
+                f = json.loads(c["figures"])
+                st["views"].append({"room": c["room"], "visible_objects": int(f.get("visible_objects", 0)),
+                                    "max_surface_fraction": float(f.get("max_surface_fraction", 0.0)),
+                                    "surfaces": int(f.get("surfaces", 0))})
+            elif c.get("reason"):
+                st["rejections"][_reason_kind(c["reason"])] = st["rejections"].get(_reason_kind(c["reason"]), 0) + 1
+        lums = lum_by_house.get(record.house_id)
+        st["median_luminance"] = float(np.median(lums)) if lums else None
+        stats.append(st)
+    return stats
