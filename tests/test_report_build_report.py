@@ -238,3 +238,19 @@ def test_reason_categories_and_energy_shares():
 def test_write_report_is_deterministic_in_its_html(report_index, smoke_root, tmp_path):
     again = write_report(smoke_root, str(tmp_path / "again"), max_images=8, seed=0)
     assert Path(again).read_text() == report_index.read_text()
+
+
+def test_house_sections_carry_the_build_figures(report_index, smoke_root):
+    from svlight.report.house_stats import build_stats, summary
+
+    store = Store(str(smoke_root))
+    stats = build_stats(store)
+    (house,) = stats
+    assert house["source"] == "mesh" and house["rooms"] == 2 and house["windows"] >= 1
+    cams = [r for r in current_table(store, "cameras").to_pylist() if not r["supplied"]]
+    assert len(house["views"]) == len(cams) >= 1
+    images = current_table(store, "render_camera").to_pylist()
+    assert house["median_luminance"] == pytest.approx(float(np.median([r["median_luminance"] for r in images])))
+    fig = summary(stats)["mesh"]
+    text = report_index.read_text()
+    assert "Houses: mesh" in text and f"<td>{fig['kept_views']}</td>" in text
