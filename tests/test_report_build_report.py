@@ -70,8 +70,10 @@ def test_every_img_src_is_a_valid_png_next_to_the_index(report_index, smoke_root
     srcs = _img_srcs(report_index)
     store = Store(smoke_root)
     image_ids = current_table(store, "render_camera")["image_id"].to_pylist()
-    # one contact sheet per image (the smoke build has fewer than 8), 4 summary plots, the panoramas
-    assert len(srcs) == len(image_ids) + 5
+    # one contact sheet per image (the smoke build has fewer than 8), 4 summary plots, the panoramas,
+    # and the house-statistics histograms (svlight.report.house_stats)
+    houses = [s for s in srcs if s.startswith("houses_")]
+    assert len(srcs) - len(houses) == len(image_ids) + 5 and len(houses) >= 10
     assert {f"images/{i}.png" for i in image_ids} <= set(srcs)
     for src in srcs:
         assert not os.path.isabs(src) and ".." not in src

@@ -46,9 +46,9 @@ class ProceduralConfig:
     l_shape_probability: float = opt(0.4, range=(0.0, 1.0),
                                      doc="homes: chance a room with a free exterior corner is L-shaped")
     glass_panes: bool = opt(True, doc="homes: a thin dielectric pane in every window (the opening stays the window)")
-    light_base_radiance: float = opt(0.023, range=(1e-6, 1e3),
+    light_base_radiance: float = opt(0.034, range=(1e-6, 1e3),
                                      doc="emitter radiance before the lights stage's e~U[100,500] rescale; "
-                                         "0.023 puts the median image luminance of the homes style near 0.18 "
+                                         "0.034 puts the median image luminance of the homes style near 0.18 "
                                          "at e=300 (docs/render_calibration.md)")
 
 
