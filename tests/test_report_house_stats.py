@@ -21,7 +21,10 @@ def test_house_statistics_of_a_procedural_house_and_the_page(tmp_path: Path) -> 
                                                                      "ceiling_light")]
     assert stats["rooms"] == 2 and sum(stats["objects_per_room"]) == len(pieces)
     assert stats["windows"] == sum(s.is_window for s in record.shapes) >= 1
-    assert stats["lamps"] >= 2 and len(stats["textured_kinds"]) >= 4
+    lamps = [p for p in record.meta["pieces"] if any(s.is_emitter for s in record.shapes
+                                                     if s.name == p["name"] or s.name.startswith(p["name"] + "_"))]
+    assert stats["lamps"] == len(lamps) >= 2 and len(stats["textured_kinds"]) >= 4
+    assert {p["kind"] for p in lamps} <= {"ceiling_light", "pendant", "floor_lamp", "table_lamp"}
     assert stats["views"], stats["rejections"]
     for v in stats["views"]:  # kept views obey the camera rules they were sampled with
         assert v["max_surface_fraction"] <= cams.max_single_surface_fraction

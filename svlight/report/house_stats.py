@@ -37,6 +37,15 @@ def _objects(record: SceneRecord) -> list[dict[str, Any]]:
     return [{"room": s.room, "kind": s.label} for s in record.shapes if s.label == "furniture"]
 
 
+def _lamps(record: SceneRecord) -> int:
+    """Emitting objects: procedural pieces with an emitting shape, else emitting shapes."""
+    emitting = [s.name for s in record.shapes if s.is_emitter]
+    pieces = record.meta.get("pieces") if isinstance(record.meta, dict) else None
+    if not pieces:
+        return len(emitting)
+    return sum(any(n == p["name"] or n.startswith(p["name"] + "_") for n in emitting) for p in pieces)
+
+
 def house_stats(record: SceneRecord, cameras: Any | None = None, rng: np.random.Generator | None = None,
                 width: int = 640, height: int = 480, luminance: tuple[int, int] | None = None) -> dict[str, Any]:
     """Statistics of one house; ``cameras``: a cameras config section (None: no view sampling)."""
@@ -56,7 +65,7 @@ def house_stats(record: SceneRecord, cameras: Any | None = None, rng: np.random.
         "material_kinds": dict(Counter(m.kind for m in materials)),
         "textured_kinds": sorted({m.name for m in materials if m.base_color_texture is not None}),
         "windows": sum(s.is_window for s in record.shapes),
-        "lamps": len({s.name.rsplit("_", 1)[0] for s in record.shapes if s.is_emitter}),
+        "lamps": _lamps(record),
         "views": [], "rejections": {}, "median_luminance": None,
     }
     if cameras is not None:
