@@ -44,7 +44,7 @@ def main() -> None:
             record = load_house(ref, paper.scenes)
             validate_record(record, ref.house_id)
             arrays, attrs = record.to_arrays()
-            store.write_arrays(f"ingest/{i}", arrays, attrs)
+            store.write_arrays(f"ingest/{i}", arrays, attrs, item_arrays=())  # as the ingest stage
             ingest.append(time.perf_counter() - t0)
             sizes.append(sum(a.nbytes for a in arrays.values()))
             t0 = time.perf_counter()
