@@ -255,4 +255,4 @@ def test_house_sections_carry_the_build_figures(report_index, smoke_root):
     assert house["median_luminance"] == pytest.approx(float(np.median([r["median_luminance"] for r in images])))
     fig = summary(stats)["mesh"]
     text = report_index.read_text()
-    assert "Houses: mesh" in text and f"<td>{fig['kept_views']}</td>" in text
+    assert "Houses: mesh" in text and f'<td class="num">{fig["kept_views"]}</td>' in text
