@@ -52,7 +52,8 @@ def test_ceiling_heights_vary_and_some_rooms_are_l_shaped() -> None:
         centre = np.array([[0.5 * (x0 + x1), 1.0, 0.5 * (z0 + z1)]])
         # No floor under the notch; the room's floor covers the rest of its box.
         assert not np.isfinite(_first_hit(centre, np.array([[0.0, -1.0, 0.0]]), _triangles(rec, lambda s: s is floor)))
-        assert floor.vertices[:, [0, 2]].min(0).tolist() == pytest.approx([rec.rooms[k].bbox_min[0], rec.rooms[k].bbox_min[2]])
+        lo = rec.rooms[k].bbox_min
+        assert floor.vertices[:, [0, 2]].min(0).tolist() == pytest.approx([lo[0], lo[2]])
 
 
 @pytest.mark.parametrize("seed", [0, 1, 5])

@@ -96,8 +96,8 @@ def test_every_house_has_a_window_even_when_windows_are_unlikely() -> None:
 
 def test_room_count_can_be_forced_and_rooms_tile_the_floor() -> None:
     for n in (1, 2, 3, 5):
-        record = generate_house("h", 11, BOXES.__class__(style="boxes", furniture_per_room=(1, 4),
-                                                                n_rooms=n, max_rooms=2))
+        params = ProceduralParams(style="boxes", furniture_per_room=(1, 4), n_rooms=n, max_rooms=2)
+        record = generate_house("h", 11, params)
         assert len(record.rooms) == n
         for room in record.rooms:
             floor = next(s for s in record.shapes if s.name == f"room{room.index}_floor")
@@ -261,6 +261,7 @@ def test_floor_lamps_have_an_emissive_shade() -> None:
 
 
 def test_small_rooms_still_give_valid_houses() -> None:
-    params = ProceduralParams(style="boxes", room_size=(1.5, 2.0), room_height=(2.2, 2.3), max_rooms=6, furniture_per_room=(0, 3))
+    params = ProceduralParams(style="boxes", room_size=(1.5, 2.0), room_height=(2.2, 2.3), max_rooms=6,
+                              furniture_per_room=(0, 3))
     for seed in range(10):
         validate_record(generate_house("h", seed, params), f"seed {seed}")

@@ -115,8 +115,8 @@ def placement_reason(floor: tuple[float, float] | None, inside: float, min_insid
 
 
 def rejection_reason(
-    figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float, min_hit_fraction: float = 0.5,
-    min_visible_objects: int = 0,
+    figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float,
+    min_hit_fraction: float = 0.5, min_visible_objects: int = 0,
 ) -> str | None:
     """Why a view is unusable, or None (``min_visible_objects``: already capped at the room's objects)."""
     if figures["hit_fraction"] < min_hit_fraction:

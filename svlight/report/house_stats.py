@@ -239,7 +239,8 @@ def source_sections(stats: Sequence[dict[str, Any]], out_dir: str, prefix: str =
                           png("surface"), np.linspace(0, 1, 21)), "largest surface"),
             Picture(_hist([s["windows"] for s in group], "windows per house", png("windows"), np.arange(-0.5, 15.5)),
                     "windows"),
-            Picture(_hist([s["lamps"] for s in group], "lamps per house", png("lamps"), np.arange(-0.5, 40.5)), "lamps"),
+            Picture(_hist([s["lamps"] for s in group], "lamps per house", png("lamps"), np.arange(-0.5, 40.5)),
+                    "lamps"),
             Picture(_hist(lum, "image median luminance", png("luminance")), "luminance"),
         ]
         if rejections:

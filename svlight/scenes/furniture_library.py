@@ -171,7 +171,8 @@ def shelf(rng: np.random.Generator) -> Piece:
             if rng.random() < 0.25:  # a gap, or a vase
                 if rng.random() < 0.5 and u + 0.12 < x - board:
                     vh = min(room_h - 0.02, rng.uniform(0.12, 0.25))
-                    parts.append(_b(f"vase_{k}", "ceramic", u, y0 + board, -z + 0.05, u + 0.1, y0 + board + vh, -z + 0.15))
+                    parts.append(_b(f"vase_{k}", "ceramic", u, y0 + board, -z + 0.05, u + 0.1, y0 + board + vh,
+                                    -z + 0.15))
                     k += 1
                 u += rng.uniform(0.08, 0.2)
                 continue
@@ -212,7 +213,8 @@ def picture(rng: np.random.Generator) -> Piece:
     x = w / 2
     slot = "frame_metal" if rng.random() < 0.3 else "frame_wood"
     parts = [_b("canvas", "canvas", -x + f, y0 + f, -d / 2, x - f, y0 + h - f, d / 2 - 0.005),
-             _b("bar_0", slot, -x, y0, -d / 2, x, y0 + f, d / 2), _b("bar_1", slot, -x, y0 + h - f, -d / 2, x, y0 + h, d / 2),
+             _b("bar_0", slot, -x, y0, -d / 2, x, y0 + f, d / 2),
+             _b("bar_1", slot, -x, y0 + h - f, -d / 2, x, y0 + h, d / 2),
              _b("bar_2", slot, -x, y0 + f, -d / 2, -x + f, y0 + h - f, d / 2),
              _b("bar_3", slot, x - f, y0 + f, -d / 2, x, y0 + h - f, d / 2)]
     return Piece("picture", tuple(parts), against_wall=True)

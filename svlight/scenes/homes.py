@@ -34,7 +34,8 @@ import numpy as np
 
 from svlight.scenes import furniture_library as lib
 from svlight.scenes.furniture import Piece, place
-from svlight.scenes.materials import Finish, TextureBank, add_finish, ceiling_finish, floor_finish, house_palette, wall_finish
+from svlight.scenes.materials import Finish, TextureBank, add_finish, ceiling_finish, floor_finish, house_palette
+from svlight.scenes.materials import wall_finish
 from svlight.scenes.record import Room, SceneRecord, Shape
 from svlight.scenes.walls import Mesh, Rect2, box_mesh, merge_meshes, opening_mesh, planar_uvs, rectangle, wall_frame
 from svlight.scenes.walls import wall_mesh, wall_point
