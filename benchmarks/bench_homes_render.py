@@ -1,6 +1,7 @@
 """Camera render cost of the homes style vs the boxes style at a preset's size (default: demo).
 
-For each of N seeds, one house of each style (the preset's procedural params, style switched), one
+For each of N seeds, one house of each style (the preset's procedural params; the boxes style with
+its former 1-4 pieces a room, as the demo built it before the homes style), one
 valid view of its first room (the cameras rules of the preset), rendered with scene build
 included; styles interleaved so machine load hits both alike. Prints medians and their ratio.
 
@@ -51,7 +52,8 @@ def main() -> None:
     rng = np.random.default_rng(0)
     for seed in range(args.houses):
         for style in ("boxes", "homes"):
-            record = generate_house(f"{style}{seed}", seed, dataclasses.replace(params, style=style))
+            p = params if style == "homes" else dataclasses.replace(params, style="boxes", furniture_per_room=(1, 4))
+            record = generate_house(f"{style}{seed}", seed, p)
             pose = _view(record, cfg.cameras, rng, rc.width, rc.height)
             if pose is None:
                 print(f"{style} seed {seed}: no valid view in room 0")

@@ -13,12 +13,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "demo": {
         "build": {"name": "svlight-demo"},
-        "scenes": {"source": "procedural", "n_houses": 8, "procedural": {"max_rooms": 3}},
+        # A furnished, textured homes-style view costs ~3x a boxes-style one per sample
+        # (benchmarks/bench_homes_render.py): 2 rooms a house and half the samples keep the demo's time.
+        "scenes": {"source": "procedural", "n_houses": 8, "procedural": {"max_rooms": 2}},
         "panoramas": {"count": 8, "height": 64, "width": 128},
         "cameras": {"per_room": 1},
-        # 32 spp: a furnished homes-style view costs ~1.8x a boxes-style one (benchmarks/bench_homes_render.py)
-        "camera_render": {"width": 320, "height": 240, "spp": 32},
-        "probes": {"face_size": 16, "spp": 256},
+        "camera_render": {"width": 320, "height": 240, "spp": 16},
+        "probes": {"face_size": 16, "spp": 128},
         "sh": {"batch_size": 32},
     },
     "smoke": {
