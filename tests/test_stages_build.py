@@ -124,8 +124,9 @@ def test_dark_probes_are_rejected_not_failed(tmp_path: Path) -> None:
 def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
     root = tmp_path / "root"
     # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Builds are
-    # deterministic (keyed seeds, exact ray casts): seed 10 gives views with such a probe.
-    cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": 10})
+    # deterministic (keyed seeds, exact ray casts): seed 3 gives views with such a probe (unit keys,
+    # hence the draws, change with any keyed config default: pick the seed again when one changes).
+    cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": 3})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
     assert report.exit_code == 0
     reasons = rejections(Store(str(root)), "probe_sampling")
