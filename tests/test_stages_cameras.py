@@ -33,7 +33,8 @@ def test_rooms_are_found_and_the_source_viewpoint_is_added(tmp_path: Path) -> No
     root = tmp_path / "root"
     d = config_to_dict(smoke_config(str(root)))
     d["scenes"]["paths"] = [str(foreign_house(tmp_path / "scene"))]
-    d["cameras"]["max_tries"] = 20  # the view rules (one surface <= 50%, >= 3 objects) reject many
+    # Rooms found, not the view rules, are under test: the lenient rules of a bare mesh house.
+    d["cameras"].update(max_tries=20, max_single_surface_fraction=0.7, min_visible_objects=0)
     report = run_build(config_from_dict(d), str(root), BuildOptions(cluster="sync", until="cameras"))
     assert report.exit_code == 0, [s.failures for s in report.stages]
     rows = current_table(Store(str(root)), "cameras").to_pylist()
