@@ -71,10 +71,12 @@ def test_every_img_src_is_a_valid_png_next_to_the_index(report_index, smoke_root
     store = Store(smoke_root)
     image_ids = current_table(store, "render_camera")["image_id"].to_pylist()
     # per image (the smoke build has fewer than 8) a contact sheet and a G-buffer sheet; 4 summary plots,
-    # the panoramas; a gallery of rejected views and one of rejected probes when there are any
+    # the panoramas; a gallery of rejected views and one of rejected probes when there are any; and the
+    # house-statistics histograms (svlight.report.house_stats)
     views = any(r["status"] == "rejected" for r in current_table(store, "cameras", ok_only=False).to_pylist())
     probes = any(r["status"] == "rejected" for r in current_table(store, "filter", ok_only=False).to_pylist())
-    assert len(srcs) == 2 * len(image_ids) + 5 + views + probes
+    houses = [s for s in srcs if s.startswith("houses_")]
+    assert len(srcs) - len(houses) == 2 * len(image_ids) + 5 + views + probes and len(houses) >= 10
     assert {f"images/{i}.png" for i in image_ids} <= set(srcs)
     assert {f"gbuffers/{i}.png" for i in image_ids} <= set(srcs)
     assert ("rejected_views.png" in srcs) == views and ("rejected_probes.png" in srcs) == probes
@@ -342,3 +344,19 @@ def test_rejected_probes_gallery_pictures_each_dropped_probe(smoke_root, tmp_pat
     assert img.ndim == 3 and img[..., :3].std() > 0.02
     [table] = [b for b in sec.blocks if isinstance(b, Tab)]
     assert [pid, "filter", reason] in [list(r) for r in table.rows]
+
+
+def test_house_sections_carry_the_build_figures(report_index, smoke_root):
+    from svlight.report.house_stats import build_stats, summary
+
+    store = Store(str(smoke_root))
+    stats = build_stats(store)
+    (house,) = stats
+    assert house["source"] == "mesh" and house["rooms"] == 2 and house["windows"] >= 1
+    cams = [r for r in current_table(store, "cameras").to_pylist() if not r["supplied"]]
+    assert len(house["views"]) == len(cams) >= 1
+    images = current_table(store, "render_camera").to_pylist()
+    assert house["median_luminance"] == pytest.approx(float(np.median([r["median_luminance"] for r in images])))
+    fig = summary(stats)["mesh"]
+    text = report_index.read_text()
+    assert "Houses: mesh" in text and f'<td class="num">{fig["kept_views"]}</td>' in text

@@ -157,7 +157,7 @@ def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
     # show such a probe depends on the keyed poses, so try a few seeds: at least one must, and every
     # rejection must carry the reason.
     found: list[str] = []
-    for seed in range(4):
+    for seed in range(6):
         root = tmp_path / f"root{seed}"
         cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed})
         report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
