@@ -202,6 +202,22 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
     assert status["render_probes"]["stale"] > 0  # the old probes stay for gc --stale
 
 
+def test_window_portals_are_selectable_for_probes(tmp_path: Path) -> None:
+    """probes.portals reaches the renderer: same expectation as without portals (loosely, at 8 spp)."""
+    means = []
+    for portals in (False, True):
+        root = tmp_path / f"root{portals}"
+        cfg = _cfg(root, **{"probes.portals": portals, "probes.spp": 8})
+        report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="render_probes"))
+        assert report.exit_code == 0, [s.failures for s in report.stages]
+        store = Store(str(root))
+        rows = current_table(store, "render_probes").to_pylist()
+        light = np.stack([store.read_arrays(r["array_path"])["light"] for r in rows])
+        assert np.isfinite(light).all()
+        means.append(float(light.mean()))
+    assert means[1] == pytest.approx(means[0], rel=0.35), means
+
+
 def test_bdpt_is_selectable_for_probes_and_cameras(tmp_path: Path) -> None:
     root = tmp_path / "root"
     cfg = _cfg(root, **{"probes.integrator": "bdpt", "camera_render.integrator": "bdpt"})

@@ -181,6 +181,9 @@ class ProbesConfig:
     spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024))
+    portals: bool = opt(False, doc="sample the outdoor environment through the windows (portal NEE; BDPT light "
+                                   "subpaths start on them); unbiased, off by default: at equal time it wins in "
+                                   "window rooms but loses in sun-lit houses (docs/design_notes.md)")
     sampling: str = opt("fixed", choices=("fixed", "adaptive"),
                         doc="'adaptive': rounds of round_spp until the SH coefficients' estimated relative error "
                             "is within tol_l2 and tol_l5 (or max_spp); at the paper's error it costs more than "

@@ -100,7 +100,7 @@ def render_cubemap_adaptive(
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
                  seeds: Sequence[int], integrator: str, max_depth: int, emission_scale: np.ndarray | None,
-                 removed: Iterable[int], environment: dict[str, Any] | None) -> mi.Scene:
+                 removed: Iterable[int], environment: dict[str, Any] | None, portals: bool = False) -> mi.Scene:
     return build_scene(
         record,
         emission_scale=emission_scale,
@@ -108,6 +108,7 @@ def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndar
         environment=environment,
         integrator=integrator_dict(integrator, max_depth),
         sensors=[cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)],
+        portals=portals,
     )
 
 
@@ -124,14 +125,17 @@ def render_probes(
     emission_scale: np.ndarray | None = None,
     removed: Iterable[int] = (),
     environment: dict[str, Any] | None = None,
+    portals: bool = False,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """All probes of one image from a single scene load: ``[(light, depth), ...]`` in ``probes`` order.
 
     ``probes`` holds (position, frame) pairs; ``seed`` is one seed per probe, or an int
-    from which probe i gets ``seed + i``.
+    from which probe i gets ``seed + i``. ``portals``: sample the environment through the
+    record's windows (``svlight.render.portal_emitter``; same expectation, less noise in window-lit rooms).
     """
     seeds = expand_seeds(seed, len(probes))
-    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, emission_scale, removed, environment)
+    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, emission_scale, removed, environment,
+                         portals)
     return [
         (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
         for i, ((p, f), s) in enumerate(zip(probes, seeds))
@@ -151,11 +155,12 @@ def render_probes_adaptive(
     emission_scale: np.ndarray | None = None,
     removed: Iterable[int] = (),
     environment: dict[str, Any] | None = None,
+    portals: bool = False,
 ) -> list[tuple[AdaptiveLight, np.ndarray]]:
     """Like ``render_probes``, each light sampled until ``rule`` stops it: ``[(AdaptiveLight, depth), ...]``."""
     seeds = expand_seeds(seed, len(probes))
     scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, emission_scale, removed,
-                         environment)
+                         environment, portals)
     return [
         (render_cubemap_adaptive(scene, i, s, rule), probe_depth(scene, p, f, n, far))
         for i, ((p, f), s) in enumerate(zip(probes, seeds))
