@@ -46,10 +46,11 @@ class ProceduralConfig:
     l_shape_probability: float = opt(0.4, range=(0.0, 1.0),
                                      doc="homes: chance a room with a free exterior corner is L-shaped")
     glass_panes: bool = opt(True, doc="homes: a thin dielectric pane in every window (the opening stays the window)")
-    light_base_radiance: float = opt(0.034, range=(1e-6, 1e3),
+    light_base_radiance: float = opt(0.015, range=(1e-6, 1e3),
                                      doc="emitter radiance before the lights stage's e~U[100,500] rescale; "
-                                         "0.034 puts the median image luminance of the homes style near 0.18 "
-                                         "at e=300 (docs/render_calibration.md)")
+                                         "with lights.window_scale 13 it puts the median image luminance of the "
+                                         "homes style, lamps and daylight together, near 0.18 at e=300 "
+                                         "(docs/render_calibration.md)")
 
 
 @dataclass
@@ -112,9 +113,9 @@ class LightsConfig:
     scale_range: tuple[float, float] = opt((100.0, 500.0), range=(0.0, 1e6), doc="e ~ U[low, high] per emitter")
     variants_per_house: int = opt(1, range=(1, 1000), doc="lighting variants (scenes) per house")
     remove_erroneous: bool = opt(True, doc="drop floor/wall/ceiling area emitters (paper §3.2)")
-    window_scale: float = opt(30.0, range=(0.0, 1e6),
-                              doc="multiplier on the outdoor panorama; 30 makes a daylit room about as bright as a "
-                                  "lamp-lit one at e=300 (docs/render_calibration.md)")
+    window_scale: float = opt(13.0, range=(0.0, 1e6),
+                              doc="multiplier on the outdoor panorama; with light_base_radiance 0.015 lamps and "
+                                  "daylight together give a median near 0.18 at e=300 (docs/render_calibration.md)")
     normalise_foreign: bool = opt(True, doc="bring every non-procedural scene to the procedural houses' exposure "
                                             "(median 0.18 at e=300) with a pilot render before e is applied")
     pilot_views: int = opt(4, range=(1, 64), doc="low-resolution views the normalisation pilot renders")

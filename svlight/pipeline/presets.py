@@ -30,7 +30,9 @@ PRESETS: dict[str, dict[str, Any]] = {
         "build": {"name": "svlight-smoke"},
         "scenes": {"source": "mesh"},
         "panoramas": {"count": 2, "height": 32, "width": 64},
-        "cameras": {"per_room": 1},
+        # The 2-room smoke house is a sparse boxes-style fixture: the homes-style view rules
+        # (3 objects, one surface <= 50%) would leave it without a view for many seeds.
+        "cameras": {"per_room": 1, "min_visible_objects": 1, "max_single_surface_fraction": 0.7, "max_tries": 40},
         "camera_render": {"width": 64, "height": 48, "spp": 8},
         "probes": {"face_size": 8, "spp": 16, "sampling": "adaptive", "round_spp": 4, "max_spp": 64},
         "sh": {"batch_size": 16},

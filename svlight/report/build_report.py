@@ -33,6 +33,7 @@ VIEW_PREVIEW_WIDTH = 160  # pixels across a rejected view's ray cast
 TARGET_MEDIAN_LUMINANCE = 0.18
 LUMINANCE_FACTOR = 2.0  # warn when the median over images is off by more than this factor (one stop)
 MANY_REJECTED = 0.5  # warn when more than this share of a stage's items were rejected
+CANDIDATE_STAGES = ("cameras",)  # stages that reject candidates by design until enough pass
 ENERGY_RTOL = 1e-3  # manifest energy_per_degree vs the stored light SH: float32 round-off only
 
 
@@ -452,6 +453,11 @@ def build_warnings(store: Store, root: str, stages: list, rows: BuildRows) -> li
     for s in stages:
         total = sum(s.items.values())
         rejected = s.items.get("rejected", 0)
+        if s.stage in CANDIDATE_STAGES:  # its items are candidates drawn until enough pass: judge its units
+            if s.units.get("rejected"):
+                out.append(f"{s.stage}: {s.units['rejected']} of {sum(s.units.values())} scene variant(s) got no "
+                           "valid view (see Rejections)")
+            continue
         if total and rejected / total > MANY_REJECTED:
             raw = rejections(store, s.stage)
             top = rejections(store, s.stage, grouped=True).most_common(1)
