@@ -96,12 +96,13 @@ Region = tuple[Sequence[float], Sequence[float]] | FoundRoom
 
 
 def house_rooms(scene: mi.Scene, record: SceneRecord, *, min_headroom: float = 2.0, min_inside: float = 0.7,
-                min_wall_distance: float = 0.5, min_room_area: float = 1.0) -> list[tuple[int, Region]]:
+                min_wall_distance: float = 0.5, min_room_area: float = 1.0,
+                cell_size: float = 0.25) -> list[tuple[int, Region]]:
     """``(room index, region)`` per room: the source's bounding boxes, else rooms found by ray casting."""
     if record.rooms:
         return [(r.index, (r.bbox_min, r.bbox_max)) for r in record.rooms]
     found = find_rooms(scene, record.bbox(), min_headroom=min_headroom, min_inside=min_inside,
-                       min_room_area=min_room_area, core_clearance=min_wall_distance)
+                       min_room_area=min_room_area, core_clearance=min_wall_distance, cell_size=cell_size)
     return [(r.index, r) for r in found]
 
 

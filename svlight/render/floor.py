@@ -198,3 +198,45 @@ def find_rooms(scene: mi.Scene, bbox: tuple[np.ndarray, np.ndarray], *, min_head
     for i, r in enumerate(rooms):
         r.index = i
     return rooms
+
+
+HEADROOM_SHARE = 0.8  # of the scene's height: a 2 m box still has a floor, a table top in a 2.2 m room does not
+CLEARANCE_SHARE = 0.15  # of the scene's narrower horizontal extent
+ROOM_AREA_SHARE = 0.05  # of the scene's footprint
+CELLS_ACROSS_MIN = 32  # cells across the narrower extent (at most ``cell_size`` wide)
+
+
+@dataclass(frozen=True)
+class FloorRules:
+    """The floor, room and clearance rules for one scene (``scaled_floor_rules``)."""
+
+    min_headroom: float = 2.0
+    min_wall_distance: float = 0.5
+    min_room_area: float = 1.0
+    min_inside: float = 0.7
+    cell_size: float = 0.25
+    height_scale: float = 1.0  # camera heights are multiplied by this (a small room's viewer is shorter)
+
+
+def scaled_floor_rules(bbox: tuple[np.ndarray, np.ndarray], *, min_headroom: float = 2.0,
+                       min_wall_distance: float = 0.5, min_room_area: float = 1.0, min_inside: float = 0.7,
+                       cell_size: float = 0.25) -> FloorRules:
+    """The rules scaled to a scene smaller than a house; the configured values are the caps.
+
+    Headroom is at most ``HEADROOM_SHARE`` of the scene's height, wall clearance at most
+    ``CLEARANCE_SHARE`` of its narrower horizontal extent, the smallest room at most
+    ``ROOM_AREA_SHARE`` of its footprint, and cells at most 1/``CELLS_ACROSS_MIN`` of the narrower
+    extent; camera heights shrink with the headroom. A house-sized scene keeps the configured values.
+    """
+    lo, hi = np.asarray(bbox[0], np.float64), np.asarray(bbox[1], np.float64)
+    size = np.maximum(hi - lo, 1e-6)
+    narrow = float(min(size[0], size[2]))
+    headroom = min(min_headroom, HEADROOM_SHARE * float(size[1]))
+    return FloorRules(
+        min_headroom=headroom,
+        min_wall_distance=min(min_wall_distance, CLEARANCE_SHARE * narrow),
+        min_room_area=min(min_room_area, ROOM_AREA_SHARE * float(size[0] * size[2])),
+        min_inside=min_inside,
+        cell_size=min(cell_size, narrow / CELLS_ACROSS_MIN),
+        height_scale=headroom / min_headroom if min_headroom > 0 else 1.0,
+    )

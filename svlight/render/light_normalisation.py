@@ -4,11 +4,13 @@ The procedural houses are the reference (docs/render_calibration.md): with every
 e = 300 their camera images have a median linear luminance of about 0.18 (middle grey), i.e.
 ``REFERENCE_MEDIAN`` = 0.18 / 300 = 6e-4 at scale 1. A foreign scene's emitters and sky come in
 whatever units its author chose, so before e ~ U[100, 500] is applied a cheap *pilot* measures the
-scene at scale 1: a few low-resolution, low-spp path-traced views (the source's own viewpoints
-first, then views sampled on the walkable floor), lit by its emitters and, when it is kept, its
-own sky. The median over views of each view's median luminance, M, gives the factor
-``REFERENCE_MEDIAN / M`` applied to emitters and sky alike. A pool panorama seen through windows is
-not scaled by it: panoramas are already in the procedural houses' units (``lights.window_scale``).
+scene with its final sky: a few low-resolution, low-spp path-traced views (the source's own
+viewpoints that the cameras stage keeps first, then views sampled on the walkable floor by the same
+scaled floor rules), lit by its emitters at scale 1 and by its final sky: its own sky at scale 1, or
+the pool panorama drawn for it at ``lights.window_scale / REFERENCE_E`` (the panorama's weight
+against emitters at the reference e). The median over views of each view's median luminance, M,
+gives the factor ``REFERENCE_MEDIAN / M`` applied to emitters and sky alike (the panorama's
+``window_scale`` included), so that at e = REFERENCE_E the median image is middle grey whatever lights it.
 
 The sky: an opening is where rays from the pilot views leave the scene. An own sky is replaced by
 a pool panorama (random rotation, as behind procedural windows) when the scene has windows or
@@ -26,7 +28,7 @@ import mitsuba as mi
 import numpy as np
 
 from svlight.render.cameras import house_rooms, sample_viewpoints
-from svlight.render.floor import sphere_directions
+from svlight.render.floor import FloorRules, sphere_directions
 from svlight.render.raycast import cast_rays
 from svlight.render.scene_builder import build_scene
 from svlight.render.sensors import mitsuba_seed, pose_sensor
@@ -53,16 +55,27 @@ class Pilot:
 
 
 def pilot_poses(scene: mi.Scene, record: SceneRecord, rng: np.random.Generator, count: int,
-                tries_per_view: int = 10) -> list[dict[str, Any]]:
-    """Up to ``count`` views: the source's own viewpoints first, then valid sampled views, rooms in turn."""
-    poses = [{"origin": list(v.origin), "target": list(v.target), "up": list(v.up), "fov_deg": float(v.fov_deg)}
-             for v in record.viewpoints][:count]
-    rooms = house_rooms(scene, record)
+                tries_per_view: int = 10, rules: FloorRules | None = None,
+                height_range: tuple[float, float] = (1.2, 1.8)) -> list[dict[str, Any]]:
+    """Up to ``count`` views: the source's own viewpoints that would be kept first, then valid sampled
+    views, rooms in turn (``rules``: the scene's floor rules, the defaults when None)."""
+    from svlight.render.source_views import source_view_check
+
+    rules = rules or FloorRules()
+    own = [{"origin": list(v.origin), "target": list(v.target), "up": list(v.up), "fov_deg": float(v.fov_deg)}
+           for v in record.viewpoints]
+    poses = [p for p in own if source_view_check(scene, p, rules)[0] is None][:count]
+    rooms = house_rooms(scene, record, min_headroom=rules.min_headroom, min_inside=rules.min_inside,
+                        min_wall_distance=rules.min_wall_distance, min_room_area=rules.min_room_area,
+                        cell_size=rules.cell_size)
+    height_range = (height_range[0] * rules.height_scale, height_range[1] * rules.height_scale)
     for attempt in range(count * tries_per_view):
         if len(poses) >= count or not rooms:
             break
         _, region = rooms[attempt % len(rooms)]
-        (pose, _), = sample_viewpoints(scene, region, rng, 1, width=64, height=48)
+        (pose, _), = sample_viewpoints(scene, region, rng, 1, width=64, height=48, height_range=height_range,
+                                       min_wall_distance=rules.min_wall_distance, min_headroom=rules.min_headroom,
+                                       min_inside=rules.min_inside)
         if pose is not None:
             poses.append(pose)
     return poses
@@ -78,10 +91,11 @@ def openings_fraction(scene: mi.Scene, points: np.ndarray, directions: int = OPE
     return float(1.0 - hits.hit.mean())
 
 
-def survey(record: SceneRecord, rng: np.random.Generator, views: int = 4) -> Pilot:
+def survey(record: SceneRecord, rng: np.random.Generator, views: int = 4, rules: FloorRules | None = None,
+           height_range: tuple[float, float] = (1.2, 1.8)) -> Pilot:
     """The pilot's views and the share of rays leaving the scene from them (geometry only, no render)."""
     geometry = build_scene(record)
-    poses = pilot_poses(geometry, record, rng, views)
+    poses = pilot_poses(geometry, record, rng, views, rules=rules, height_range=height_range)
     return Pilot(poses, openings_fraction=openings_fraction(geometry, [p["origin"] for p in poses]))
 
 
@@ -100,6 +114,12 @@ def render_pilot(record: SceneRecord, pilot: Pilot, *, width: int = 64, spp: int
         rgb = np.asarray(mi.render(scene, sensor=i, seed=mitsuba_seed(seed + i), spp=spp), np.float64)[..., :3]
         pilot.per_view_median.append(float(np.median(luminance(rgb))))
     return pilot
+
+
+def pool_environment(latlong: np.ndarray, rotation_deg: float, window_scale: float) -> dict[str, Any]:
+    """A pool panorama as the pilot sees it: ``window_scale`` relative to emitters at ``REFERENCE_E``."""
+    return {"type": "latlong", "data": latlong, "rotation_deg": float(rotation_deg),
+            "scale": float(window_scale) / REFERENCE_E}
 
 
 def normalisation_factor(median_luminance: float, reference: float = REFERENCE_MEDIAN) -> float:

@@ -29,8 +29,10 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.cameras import house_rooms, sample_viewpoints, supplied_figures
+    from svlight.render.cameras import house_rooms, sample_viewpoints
+    from svlight.render.floor import scaled_floor_rules
     from svlight.render.scene_builder import build_scene
+    from svlight.render.source_views import source_view_check
     from svlight.render.variant import activate, choose_variant
 
     cfg, rcfg = ctx.config.cameras, ctx.config.camera_render
@@ -38,19 +40,24 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
-    rooms = house_rooms(scene, record, min_headroom=cfg.min_headroom_m, min_inside=cfg.min_inside_fraction,
-                        min_wall_distance=cfg.min_wall_distance, min_room_area=cfg.min_room_area_m2)
+    # A scene smaller than a house (a 2 m Cornell box) gets rules scaled to it; the config values are caps.
+    rules = scaled_floor_rules(record.bbox(), min_headroom=cfg.min_headroom_m, min_wall_distance=cfg.min_wall_distance,
+                               min_room_area=cfg.min_room_area_m2, min_inside=cfg.min_inside_fraction)
+    rooms = house_rooms(scene, record, min_headroom=rules.min_headroom, min_inside=rules.min_inside,
+                        min_wall_distance=rules.min_wall_distance, min_room_area=rules.min_room_area,
+                        cell_size=rules.cell_size)
+    height_range = (cfg.height_m[0] * rules.height_scale, cfg.height_m[1] * rules.height_scale)
     rows: list[dict[str, Any]] = []
     reasons: Counter[str] = Counter()
     for room, region in rooms:
         kept = 0
         for attempt in range(cfg.max_tries):
             (pose, validity), = sample_viewpoints(
-                scene, region, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=cfg.height_m,
-                pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=cfg.min_wall_distance,
+                scene, region, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=height_range,
+                pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=rules.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
-                min_hit_fraction=cfg.min_hit_fraction, min_headroom=cfg.min_headroom_m,
-                min_inside=cfg.min_inside_fraction, labels=labels)
+                min_hit_fraction=cfg.min_hit_fraction, min_headroom=rules.min_headroom,
+                min_inside=rules.min_inside, labels=labels)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
@@ -62,11 +69,17 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
             kept += 1
             if kept == cfg.per_room:
                 break
-    # A source's own cameras are added to the sampled views, used as they are (the author meant them).
+    # A source's own cameras are added to the sampled views when they stand inside the house over its
+    # floor and look into it (svlight.render.source_views); others are rejected with the reason.
     for i, v in enumerate(record.viewpoints):
         pose = {"origin": v.origin, "target": v.target, "up": v.up, "fov_deg": v.fov_deg}
-        rows.append(_row(ctx, f"{ctx.unit_id}-s{i}", -1, pose, True, supplied_figures(scene, pose, rcfg.width,
-                                                                                      rcfg.height, labels)))
+        reason, figures = source_view_check(scene, pose, rules, width=rcfg.width, height=rcfg.height,
+                                            min_hit_fraction=cfg.min_hit_fraction, labels=labels)
+        row = _row(ctx, f"{ctx.unit_id}-s{i}", -1, pose, True, figures)
+        if reason is not None:
+            reasons[_reason_kind(reason)] += 1
+            row.update(status="rejected", reason=reason)
+        rows.append(row)
     if not any(r.get("status", "ok") == "ok" for r in rows):
         summary = ", ".join(f"{n}x {k}" for k, n in reasons.most_common()) or "no walkable floor found"
         raise Rejected(f"no valid view in {len(rows)} candidate(s) over {len(rooms)} room(s): {summary}")
@@ -79,7 +92,7 @@ def _reason_kind(reason: str) -> str:
 
 STAGE = Stage(
     name="cameras",
-    version=2,
+    version=3,
     inputs=("lights",),
     config=("cameras", "camera_render.width", "camera_render.height"),
     unit="scene variant",

@@ -38,13 +38,12 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     scale[removed_idx] = 0.0  # the emitter goes, the floor or wall it was stays
     pool = ctx.params["pool"]
     n_windows = sum(s.is_window for s in record.shapes)
-    calibration = _normalise(ctx, record, removed_idx, n_windows, len(pool))
-    pano_id, pano_key, rotation = "", "", 0.0
-    if calibration["sky"] == "pool":
-        pano_id, pano_key = pool[int(ctx.rng.integers(len(pool)))]
-        rotation = float(ctx.rng.uniform(0.0, 360.0))
+    calibration = _normalise(ctx, record, removed_idx, n_windows, pool)
+    pano_id, pano_key, rotation = calibration.pop("panorama", ("", "", 0.0))
     factor = calibration["factor"]
     scale[[i for i, s in enumerate(record.shapes) if s.is_emitter]] *= factor
+    # The panorama through windows/openings is measured by the pilot too, so it takes the factor as well.
+    window_scale = cfg.window_scale * factor
     env_scale = 0.0
     if calibration["sky"] == "own":  # the sky is one more light: f times its own e
         env_scale = factor * float(ctx.rng.uniform(*cfg.scale_range))
@@ -54,7 +53,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         raise Rejected(f"no light left: {len(removed_idx)} erroneous emitter(s) removed, "
                        f"{n_windows} window(s), {len(pool)} panorama(s) in the pool")
     ctx.write_arrays({"emission_scale": scale.astype(np.float32)},
-                     {"rotation_deg": rotation, "removed_emitters": removed_idx, "window_scale": cfg.window_scale,
+                     {"rotation_deg": rotation, "removed_emitters": removed_idx, "window_scale": window_scale,
                       "panorama_key": pano_key, "environment_scale": env_scale, "calibration": calibration},
                      item_arrays=())
     s = scale[emitters].astype(np.float32) if emitters else np.zeros(1, np.float32)
@@ -77,42 +76,76 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 
 def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_windows: int,
-               pool_size: int) -> dict[str, Any]:
-    """The normalisation factor and the sky of this scene, with what the pilot found (procedural: factor 1)."""
+               pool: list[list[str]]) -> dict[str, Any]:
+    """The normalisation factor and the sky of this scene, with what the pilot found (procedural: factor 1).
+
+    When the sky is a pool panorama, ``"panorama"`` holds ``(id, key, rotation)``, drawn from ``ctx.rng``
+    (the e draws come first, so they stay what they were without normalisation).
+    """
     from svlight.render.light_normalisation import (
-        Pilot, choose_sky, describe, normalisation_factor, render_pilot, survey)
+        Pilot, choose_sky, describe, normalisation_factor, pool_environment, render_pilot, survey)
 
     cfg = ctx.config.lights
     has_sky = record.environment is not None
+
+    def draw_panorama() -> tuple[str, str, float]:
+        pano_id, pano_key = pool[int(ctx.rng.integers(len(pool)))]
+        return pano_id, pano_key, float(ctx.rng.uniform(0.0, 360.0))
+
     if record.source == "procedural" or not cfg.normalise_foreign:
         # The reference itself: its windows (if any) look onto the pool, as before normalisation existed.
-        sky = "pool" if pool_size and n_windows else ("own" if has_sky else "none")
+        sky = "pool" if pool and n_windows else ("own" if has_sky else "none")
         why = "reference source" if record.source == "procedural" else "lights.normalise_foreign = false"
-        return describe(Pilot([]), 1.0, sky, why, 0, 0)
+        out = describe(Pilot([]), 1.0, sky, why, 0, 0)
+        if sky == "pool":
+            out["panorama"] = draw_panorama()
+        return out
     from svlight.render.variant import activate, choose_variant
 
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     # Its own generator: the e draws of ctx.rng stay what they were without normalisation.
-    probe = survey(record, np.random.default_rng(ctx.seed("pilot")), cfg.pilot_views)
+    probe = survey(record, np.random.default_rng(ctx.seed("pilot")), cfg.pilot_views,
+                   rules=_floor_rules(ctx, record), height_range=tuple(ctx.config.cameras.height_m))
     sky, why = choose_sky(n_windows=n_windows, has_own_sky=has_sky, openings=probe.openings_fraction,
-                          pool_size=pool_size, policy=cfg.source_sky, min_openings=cfg.min_openings_fraction)
-    # A pool panorama has its own calibration (window_scale): the factor is the emitters' (and own sky's).
+                          pool_size=len(pool), policy=cfg.source_sky, min_openings=cfg.min_openings_fraction)
+    # The pilot sees the scene with its final sky: the own sky at scale 1, or the drawn pool panorama at
+    # window_scale relative to emitters at the reference e; the one factor then scales emitters and sky.
+    environment, panorama = None, None
+    if sky == "own":
+        environment = record.environment
+    elif sky == "pool":
+        panorama = draw_panorama()
+        latlong = ctx.read_arrays("panoramas", panorama[1], ["latlong"])["latlong"]
+        environment = pool_environment(latlong, panorama[2], cfg.window_scale)
     render_pilot(record, probe, width=cfg.pilot_width, spp=cfg.pilot_spp, seed=ctx.seed("pilot-render"),
-                 removed=removed, environment=record.environment if sky == "own" else None)
+                 removed=removed, environment=environment)
     factor = normalisation_factor(probe.median_luminance)
     out = describe(probe, factor, sky, why, cfg.pilot_spp, cfg.pilot_width)
+    if panorama is not None:
+        out["panorama"] = panorama
     if not probe.poses:
-        out["note"] = "no pilot view (no walkable floor, no source viewpoint): factor 1"
+        out["note"] = "no pilot view (no walkable floor, no source viewpoint inside): factor 1"
     elif factor == 1.0:
         out["note"] = "pilot views are black: factor 1"
     return out
 
 
+def _floor_rules(ctx: UnitContext, record: SceneRecord):
+    """The cameras stage's floor rules, scaled to this scene, so the pilot looks from where cameras will."""
+    from svlight.render.floor import scaled_floor_rules
+
+    c = ctx.config.cameras
+    return scaled_floor_rules(record.bbox(), min_headroom=c.min_headroom_m, min_wall_distance=c.min_wall_distance,
+                              min_room_area=c.min_room_area_m2, min_inside=c.min_inside_fraction)
+
+
 STAGE = Stage(
     name="lights",
-    version=3,
+    version=4,
     inputs=("ingest", "panoramas"),
-    config=("lights",),
+    # The pilot looks from where the cameras stage will: its floor rules and heights are inputs too.
+    config=("lights", "cameras.height_m", "cameras.min_headroom_m", "cameras.min_wall_distance",
+            "cameras.min_room_area_m2", "cameras.min_inside_fraction"),
     unit="scene variant",
     schema=LIGHTS_FIELDS,
     plan=plan,

@@ -56,6 +56,7 @@ def _rows(ctx: UnitContext, samples: list[Any]) -> list[dict[str, Any]]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
+    from svlight.render.floor import scaled_floor_rules
     from svlight.render.probe_sampling import PlacementChecks, ProbeSample, sample_probes
     from svlight.render.scene_builder import build_scene
     from svlight.render.variant import activate, choose_variant
@@ -70,7 +71,9 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     record = load_record(ctx, keys["ingest"])
     scale = np.asarray(ctx.read_arrays("lights", keys["lights"], ["emission_scale"])["emission_scale"])
     emitters = frozenset(i for i, s in enumerate(record.shapes) if s.is_emitter and scale[i] > 0.0)
-    checks = PlacementChecks(emitters, min_inside=fcfg.min_probe_inside, min_headroom=ccfg.min_headroom_m,
+    # Walkable floor by the same scaled rules as the cameras' (a 2 m box has a floor).
+    headroom = scaled_floor_rules(record.bbox(), min_headroom=ccfg.min_headroom_m).min_headroom
+    checks = PlacementChecks(emitters, min_inside=fcfg.min_probe_inside, min_headroom=headroom,
                              floor_min_inside=ccfg.min_inside_fraction)
     scene = build_scene(record)
     samples = sample_probes(scene, ctx.params["pose"], int(ctx.params["width"]), int(ctx.params["height"]),
@@ -81,7 +84,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="probe_sampling",
-    version=2,
+    version=3,
     inputs=("render_camera", "cameras"),
     config=("probe_sampling", "filter.min_probe_inside", "filter.max_black_fraction", "filter.max_clipped_fraction",
             "cameras.min_headroom_m", "cameras.min_inside_fraction"),
