@@ -55,6 +55,12 @@ def _print_summary(report: BuildReport) -> None:
             err.print(f"[red]FAILED[/red] {escape(line)}", highlight=False, soft_wrap=True)
     if report.failed:
         err.print(f"[red]{report.failed} unit(s) failed[/red]; fix the input and re-run with --retry-failed")
+    dead = report.dead_end
+    if dead is not None:
+        err.print(f"[red]no data:[/red] all {dead.planned} {dead.name} unit(s) were rejected, so nothing was built "
+                  f"after {dead.name}", highlight=False, soft_wrap=True)
+        for line in dead.rejections:
+            err.print(f"[red]REJECTED[/red] {escape(line)}", highlight=False, soft_wrap=True)
 
 
 def _raise_interrupt(signum: int, frame: object) -> None:

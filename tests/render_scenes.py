@@ -79,3 +79,19 @@ def tilted_frame(yaw_deg: float = 35.0, pitch_deg: float = -20.0) -> np.ndarray:
     from svlight.render.sensors import camera_frame
 
     return camera_frame(np.zeros(3), view_direction(yaw_deg, pitch_deg), (0.0, 1.0, 0.0))
+
+
+def open_front_box(size: float = 2.0, light_radiance: float = 15.0, *, blocks: bool = True) -> SceneRecord:
+    """A Cornell-style box ``size`` m on each side, open at +Z, with a ceiling light and two blocks (a foreign source)."""
+    room = box_shapes((0, 0, 0), (size, size, size), inward=True, name="box", labels=ROOM_LABELS)
+    del room[5]  # the +Z side: the open front
+    s = size / 2.0
+    light = quad((s, size - 0.005, s), (0.12 * size, 0, 0), (0, 0, 0.12 * size), name="light", label="light",
+                 emission=(light_radiance,) * 3)
+    extra = []
+    if blocks:
+        extra += box_shapes((0.15 * size, 0, 0.2 * size), (0.45 * size, 0.3 * size, 0.5 * size), inward=False,
+                            name="short_block", label="furniture")
+        extra += box_shapes((0.55 * size, 0, 0.15 * size), (0.85 * size, 0.6 * size, 0.4 * size), inward=False,
+                            name="tall_block", label="furniture")
+    return SceneRecord("open_front_box", "mesh", [*room, light, *extra])

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from render_scenes import box_room, box_shapes, quad, use_render_variant
+from render_scenes import box_room, box_shapes, open_front_box, quad, use_render_variant
 
-from svlight.render.floor import find_rooms, inside_fraction, sphere_directions, walkable_floors
+from svlight.render.floor import find_rooms, inside_fraction, scaled_floor_rules, sphere_directions, walkable_floors
 from svlight.render.scene_builder import build_scene
 from svlight.scenes.record import SceneRecord
 
@@ -65,3 +65,31 @@ def test_no_floor_no_room():
     slab = quad((0, 0, 0), (2, 0, 0), (0, 0, 2))  # a lone sheet: no ceiling, not inside anything
     record = SceneRecord("slab", "mesh", [slab])
     assert find_rooms(build_scene(record), record.bbox()) == []
+
+
+def test_rules_scale_with_a_small_scene_and_cap_at_the_config():
+    small = scaled_floor_rules(((0, 0, 0), (2.0, 2.0, 2.0)))
+    assert small.min_headroom == pytest.approx(1.6) and small.min_wall_distance == pytest.approx(0.3)
+    assert small.min_room_area == pytest.approx(0.2) and small.height_scale == pytest.approx(0.8)
+    assert small.cell_size == pytest.approx(2.0 / 32)
+    house = scaled_floor_rules(((0, 0, 0), (6.0, 2.7, 5.0)), min_headroom=2.0, min_wall_distance=0.5)
+    assert (house.min_headroom, house.min_wall_distance, house.min_room_area, house.height_scale) == (2.0, 0.5, 1.0, 1.0)
+
+
+def test_a_2m_open_front_box_has_a_room_and_valid_views():
+    from svlight.render.cameras import house_rooms, sample_viewpoints
+
+    record = open_front_box(2.0)
+    scene = build_scene(record)
+    assert house_rooms(scene, record) == []  # the house-sized rules: 2 m headroom, 0.5 m clearance
+    r = scaled_floor_rules(record.bbox())
+    rooms = house_rooms(scene, record, min_headroom=r.min_headroom, min_wall_distance=r.min_wall_distance,
+                        min_room_area=r.min_room_area, cell_size=r.cell_size)
+    assert len(rooms) == 1 and rooms[0][1].floor_y == pytest.approx(0.0, abs=1e-5)
+    views = sample_viewpoints(scene, rooms[0][1], np.random.default_rng(3), 12, width=64, height=48,
+                              height_range=(1.2 * r.height_scale, 1.8 * r.height_scale),
+                              min_wall_distance=r.min_wall_distance, min_headroom=r.min_headroom)
+    poses = [p for p, _ in views if p]
+    assert len(poses) >= 3
+    for p in poses:
+        assert 0.0 < p["origin"][0] < 2.0 and 0.9 < p["origin"][1] < 1.95 and 0.0 < p["origin"][2] < 2.0

@@ -82,3 +82,33 @@ def test_environment_scaling_keeps_the_spec():
     assert scaled_environment({"type": "constant", "radiance": [1, 2, 3]}, 0.5)["radiance"] == [0.5, 1.0, 1.5]
     env = scaled_environment({"type": "envmap", "filename": "sky.exr", "scale": 2.0}, 3.0)
     assert env == {"type": "envmap", "filename": "sky.exr", "scale": 6.0}
+
+
+def test_an_open_front_box_lit_by_the_pool_panorama_is_normalised_with_it():
+    from render_scenes import open_front_box
+
+    from svlight.render.floor import scaled_floor_rules
+    from svlight.render.light_normalisation import pool_environment
+
+    record = open_front_box(2.0, light_radiance=0.5)  # its lamp in its own units, weak against the sky
+    sky = np.full((16, 32, 3), 8.0, np.float32)  # a bright overcast panorama, in the pool's units
+    window_scale = 30.0
+    rules = scaled_floor_rules(record.bbox())
+    pilot = survey(record, np.random.default_rng(2), 6, rules=rules)
+    assert len(pilot.poses) == 6 and pilot.openings_fraction > 0.01
+    render_pilot(record, pilot, width=48, spp=16, seed=4, environment=pool_environment(sky, 0.0, window_scale))
+    factor = normalisation_factor(pilot.median_luminance)
+    emitter = np.array([s.is_emitter for s in record.shapes])
+
+    def median(sky_scale: float) -> float:
+        env = {"type": "latlong", "data": sky, "rotation_deg": 0.0, "scale": sky_scale}
+        meds = [exposure_stats(render_camera(record, p, width=48, height=36, spp=32, seed=9 + i, aov_spp=1,
+                                             emission_scale=np.where(emitter, factor * 300.0, 1.0),
+                                             environment=env)["rgb"])["median_luminance"]
+                for i, p in enumerate(pilot.poses[:3])]
+        return float(np.median(meds))
+
+    # Emitters and the panorama both take the factor: the median lands on the target.
+    assert MIDDLE_GREY / 2 <= median(window_scale * factor) <= MIDDLE_GREY * 2
+    # The panorama left at window_scale (emitters scaled alone) is far off it.
+    assert median(window_scale) > 4 * MIDDLE_GREY

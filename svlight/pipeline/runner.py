@@ -38,6 +38,7 @@ from svlight.pipeline.verify import output_dirs
 
 
 MAX_FAILURE_LINES = 20
+MAX_REJECTION_LINES = 3
 
 
 @dataclass
@@ -59,6 +60,7 @@ class StageReport:
     submitted: int = 0
     counts: Counter = field(default_factory=Counter)  # final unit statuses over the plan
     failures: list[str] = field(default_factory=list)
+    rejections: list[str] = field(default_factory=list)  # a few whole-unit rejection reasons, for the summary
     seconds: float = 0.0
 
 
@@ -76,8 +78,17 @@ class BuildReport:
         return sum(s.submitted for s in self.stages)
 
     @property
+    def dead_end(self) -> StageReport | None:
+        """The first stage whose every planned unit was rejected: nothing reaches the stages after it."""
+        for s in self.stages:
+            if s.planned and s.counts.get(Status.REJECTED.value, 0) == s.planned:
+                return s
+        return None
+
+    @property
     def exit_code(self) -> int:
-        return 1 if self.failed else 0
+        # A build that yields no data is not a success, although no unit failed.
+        return 1 if self.failed or self.dead_end is not None else 0
 
 
 def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, UnitSpec]:
@@ -227,6 +238,8 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
                     prog.update(o.status)
                     if o.status == Status.FAILED.value and len(rep.failures) < MAX_FAILURE_LINES:
                         rep.failures.append(f"{name} {o.unit_id}: {o.message}")
+                    if o.status == Status.REJECTED.value and o.message and len(rep.rejections) < MAX_REJECTION_LINES:
+                        rep.rejections.append(f"{name} {o.unit_id}: {o.message}")
                     if prog.done % COMPACT_EVERY == 0:
                         # Merge while the stage runs, so no read ever meets more than this many part files
                         # (each costs ~60 KiB and ~0.5 ms to open). Parts still being written are untouched.
@@ -243,6 +256,8 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
             rep.counts = Counter(final[k] if k in final else Status.PENDING.value for k in specs)
             if rep.counts.get(Status.FAILED.value) and not rep.failures:
                 rep.failures.extend(_recorded_failures(store, name, set(specs)))
+            if specs and rep.counts.get(Status.REJECTED.value) == len(specs) and not rep.rejections:
+                rep.rejections.extend(_recorded_rejections(store, name, set(specs)))
             row_cache.pop(name, None)
             if todo:
                 # Many small part files make every later read slow: merge them once the stage is done.
@@ -263,6 +278,14 @@ def _recorded_failures(store: Store, stage: str, keys: set[str]) -> list[str]:
     lines = [f"{stage} {r['unit_id']}: {r['error_class']}: {r['error_message']} (recorded earlier; --retry-failed)"
              for r in failed.select(["unit_id", "error_class", "error_message"]).to_pylist()]
     return lines[:MAX_FAILURE_LINES]
+
+
+def _recorded_rejections(store: Store, stage: str, keys: set[str]) -> list[str]:
+    table = current_rows(store, stage, keys, ok_only=False)
+    if table is None or "reason" not in table.column_names:
+        return []
+    rejected = table.filter(pc.equal(table["status"], Status.REJECTED.value)).select(["unit_id", "reason"])
+    return [f"{stage} {r['unit_id']}: {r['reason']}" for r in rejected.to_pylist()[:MAX_REJECTION_LINES]]
 
 
 class _LazyExecutor:
