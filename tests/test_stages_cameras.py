@@ -47,3 +47,22 @@ def test_rooms_are_found_and_the_source_viewpoint_is_added(tmp_path: Path) -> No
         figures = json.loads(r["figures"])
         assert abs(figures["floor_y"]) < 1e-3 and 1.2 <= r["origin"][1] <= 1.8
         assert 0.0 < r["origin"][0] < 3.53 and 0.0 < r["origin"][2] < 8.64
+
+
+def test_a_build_where_no_house_gets_a_view_exits_non_zero(tmp_path: Path) -> None:
+    scene = tmp_path / "scene"
+    scene.mkdir()
+    (scene / "terrace.obj").write_text("\n".join([
+        "mtllib terrace.mtl", "o floor", "v 0 0 0", "v 4 0 0", "v 4 0 4", "v 0 0 4", "usemtl grey",
+        "f 1 4 3 2", "o lamp", "v 1.5 2.5 1.5", "v 2.5 2.5 1.5", "v 2.5 2.5 2.5", "v 1.5 2.5 2.5",
+        "usemtl lamp", "f 5 6 7 8", ""]))  # a bare terrace: floor and a lamp, nothing overhead
+    (scene / "terrace.mtl").write_text("newmtl grey\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0.8 0.8 0.8\nKe 5 5 5\n")
+    root = tmp_path / "root"
+    d = config_to_dict(smoke_config(str(root)))
+    d["scenes"]["paths"] = [str(scene / "terrace.obj")]
+    report = run_build(config_from_dict(d), str(root), BuildOptions(cluster="sync", until="cameras"))
+    assert report.failed == 0 and report.exit_code == 1
+    assert report.dead_end is not None and report.dead_end.name == "cameras"
+    assert report.dead_end.rejections and "no valid view" in report.dead_end.rejections[0]
+    again = run_build(config_from_dict(d), str(root), BuildOptions(cluster="sync", until="cameras"))
+    assert again.exit_code == 1 and "no valid view" in again.dead_end.rejections[0]  # from the manifest
