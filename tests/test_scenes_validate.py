@@ -25,11 +25,11 @@ def _room(scale: float = 1.0, light: bool = True) -> list[Shape]:
     return shapes
 
 
-def _load_via_sources(tmp_path: Path, shapes: list[Shape], name: str = "bad_house") -> None:
+def _load_via_sources(tmp_path: Path, shapes: list[Shape], name: str = "bad_house") -> SceneRecord:
     write_mesh_house(SceneRecord(name, "mesh", shapes), str(tmp_path / f"{name}.glb"))
     cfg = SimpleNamespace(source="mesh", n_houses=0, seed=0, paths=[str(tmp_path)], procedural=ProceduralParams())
     (ref,) = list_houses(cfg)
-    load_house(ref, cfg)
+    return load_house(ref, cfg)
 
 
 def _check(err: pytest.ExceptionInfo, filename: str, *fragments: str) -> None:
@@ -67,10 +67,15 @@ def test_no_emitter_no_window(tmp_path: Path) -> None:
     _check(err, "bad_house.toml", "no emitter, no window")
 
 
-def test_centimetre_house_without_unit(tmp_path: Path) -> None:
+def test_centimetre_house_without_unit_is_guessed_and_an_absurd_one_refused(tmp_path: Path) -> None:
+    record = _load_via_sources(tmp_path / "cm", _room(scale=100.0))  # svlight.scenes.units
+    lo, hi = record.bbox()
+    np.testing.assert_allclose(np.asarray(hi) - np.asarray(lo), [4.0, 2.5, 3.0], rtol=1e-5)
+    assert record.meta["unit_guessed"] and record.meta["unit"] == pytest.approx(0.01)
     with pytest.raises(SceneError) as err:
-        _load_via_sources(tmp_path, _room(scale=100.0))
-    _check(err, "bad_house.toml", "height is 250 m", "looks like centimetres/millimetres", "set unit in the sidecar")
+        _load_via_sources(tmp_path / "huge", _room(scale=1e8))  # no power of ten makes it a house
+    _check(err, "bad_house.toml", "largest extent is 4e+08 m", "looks like centimetres/millimetres",
+           "set unit in the sidecar")
 
 
 def test_missing_sidecar_and_missing_mesh(tmp_path: Path) -> None:

@@ -44,6 +44,7 @@ from svlight.scenes.mitsuba_xml import load_xml_house, xml_house_id
 from svlight.scenes.mitsuba_xml import referenced_files as referenced_files_xml
 from svlight.scenes.procedural import GENERATOR_VERSION, ProceduralParams, generate_house, params_to_json
 from svlight.scenes.record import SceneError, SceneRecord
+from svlight.scenes.units import apply_unit_guess
 from svlight.scenes.validate import scene_error, validate_record
 
 SOURCES = ("procedural", "mesh", "mitsuba_xml")
@@ -104,6 +105,7 @@ def load_house(ref: HouseRef, cfg: Any) -> SceneRecord:
         else:
             raise ValueError(f"unknown scene source {ref.source!r}")
         origin = ref.location
+        record = apply_unit_guess(record, origin)  # centimetres/millimetres left at unit 1
     validate_record(record, origin)
     return record
 
