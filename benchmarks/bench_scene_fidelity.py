@@ -9,9 +9,10 @@ for every light, small images) in ``--work``, then measured:
 
 - ingest: ok, or the failed unit's one-line reason;
 - xml camera (XML scenes with a sensor): the ingested record rendered by svlight from the file's
-  own camera before any rescaling, against ``mi.load_file`` of the same file at the same size and
-  spp: ratio of mean radiance, per-pixel relative RMSE, and the same RMSE between two Mitsuba
-  renders of different seeds (the noise floor);
+  own camera before any rescaling, against ``mi.load_file`` of the same file rendered from that
+  camera at the same size and spp with a box pixel filter (svlight's; the file's own filter would
+  blur the reference): ratio of mean radiance, per-pixel relative RMSE, and the same RMSE between
+  two Mitsuba renders of different seeds (the noise floor);
 - albedo: for each planar textured shape, the camera albedo AOV's mean over it (seen head-on,
   everything else removed) over the texture's mean sampled uniformly over its area x base colour;
 - emitters: how many emit into open space (a ray from the emitting side travels >= 5 cm; for
@@ -19,9 +20,12 @@ for every light, small images) in ``--work``, then measured:
 - luminance: median over the pipeline's camera images of their median luminance, over 0.18;
 - placement: cameras and kept probes below the floor (a ray straight down, passing through
   the slanted or vertical surfaces it grazes, meets no upward-facing surface) or outside
-  (fewer than 70 % of 64 rays in all directions hit geometry), and kept probes within 5 cm
-  of an emitter — ray casts made here, independent of the stages' own rules. Cameras the
-  source supplies are reported apart from sampled ones.
+  (nothing straight above, or fewer than 70 % for cameras / 50 % for probes of 256 rays in all
+  directions hit geometry), and kept probes within 5 cm of an emitter — ray casts made here,
+  independent of the stages' own rules. Probes sit 10 cm off the surfaces a camera sees, beside
+  windows and open fronts: a probe inside an open-front box near its opening sees up to half the
+  sphere open (docs/public_scenes.md), hence the lower share for them. Cameras the source
+  supplies are reported apart from sampled ones.
 """
 
 from __future__ import annotations
@@ -39,7 +43,9 @@ from typing import Any
 import numpy as np
 
 MIDDLE_GREY = 0.18
-INSIDE_MIN = 0.7
+INSIDE_MIN = 0.7  # cameras
+PROBE_INSIDE_MIN = 0.5
+INSIDE_RAYS = 256
 EMITTER_CLEARANCE_M = 0.05
 ON_EMITTER_M = 0.05
 MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".toml")
@@ -101,9 +107,11 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     declared = set(re.findall(r'<default\s+name="(\w+)"', scene.read_text(errors="replace")))
     params = {k: v for k, v in wanted.items() if k in declared}  # else the file's own film size
 
+    loaded = mi.load_file(str(scene), optimize=False, **params)
+    sensor = _box_filtered(mi, loaded.sensors()[0])
+
     def reference(seed: int) -> np.ndarray:
-        s = mi.load_file(str(scene), optimize=False, **params)
-        return np.asarray(mi.render(s, spp=args.xml_spp, seed=seed), np.float64)[..., :3]
+        return np.asarray(mi.render(loaded, sensor=sensor, spp=args.xml_spp, seed=seed), np.float64)[..., :3]
 
     ref_a, ref_b = reference(1), reference(2)
     h, w = ref_a.shape[:2]
@@ -113,6 +121,24 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     mean = ref_a.mean()
     return {"mean_ratio": float(ours.mean() / mean), "rel_rmse": float(np.sqrt(np.mean((ours - ref_a) ** 2)) / mean),
             "noise_rel_rmse": float(np.sqrt(np.mean((ref_b - ref_a) ** 2)) / mean), "size": f"{w}x{h}"}
+
+
+def _box_filtered(mi, sensor):
+    """The file's camera (pose, field of view, film size) with a box pixel filter, as svlight renders.
+
+    A file's own reconstruction filter (cbox: gaussian) spreads each sample over neighbouring
+    pixels: it blurs the luminaire's edges and smooths the noise, so against svlight's box-filtered
+    renders it would count as a per-pixel error (rel. RMSE 1.4 on cbox at 64x64) what is only the filter.
+    """
+    params = mi.traverse(sensor)
+    w, h = (int(x) for x in sensor.film().size())
+    to_world = np.array(params["to_world"].matrix, np.float64).reshape(4, 4)
+    return mi.load_dict({
+        "type": "perspective", "fov_axis": "x", "fov": float(np.ravel(params["x_fov"])[0]),
+        "near_clip": float(sensor.near_clip()), "far_clip": float(sensor.far_clip()),
+        "to_world": mi.ScalarTransform4f(to_world.tolist()),
+        "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+    })
 
 
 def textured_albedo(record) -> list[tuple[str, float]]:
@@ -188,20 +214,21 @@ def emitters_into_open_space(scene_mi, record) -> tuple[int, int]:
     return good, total
 
 
-def placement(scene_mi, record, points: np.ndarray) -> dict[str, int]:
+def placement(scene_mi, record, points: np.ndarray, inside_min: float = INSIDE_MIN) -> dict[str, int]:
     """Points with no upward-facing floor under them, outside the house, or within 5 cm of an emitter."""
     from svlight.render.raycast import cast_rays
 
     if len(points) == 0:
         return {"below_floor": 0, "outside": 0, "on_emitter": 0}
-    dirs = _sphere(64)
+    dirs = _sphere(INSIDE_RAYS)
     below = outside = on_emitter = 0
     least_inside = 1.0
     emitters = {i for i, s in enumerate(record.shapes) if s.is_emitter}
     for p in points:
         below += int(not _floor_below(scene_mi, p))
         hits = cast_rays(scene_mi, np.repeat(p[None], len(dirs), 0), dirs)
-        outside += int(hits.hit.mean() < INSIDE_MIN)
+        above = cast_rays(scene_mi, p[None], np.array([[0.0, 1.0, 0.0]]))
+        outside += int(hits.hit.mean() < inside_min or not above.hit[0])
         least_inside = min(least_inside, float(hits.hit.mean()))
         near = hits.hit & (hits.t < ON_EMITTER_M) & np.isin(hits.shape_index, list(emitters))
         on_emitter += int(near.any())
@@ -267,7 +294,8 @@ def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]
     samples = [r for r in rows(root, "probe_sampling", ok_only=False) if r.get("probe_id")]
     probes = [r for r in samples if r.get("status") == "ok"]
     result["kept_probes"] = {"n": len(probes),
-                             **placement(scene_mi, record, np.array([p["position"] for p in probes]))}
+                             **placement(scene_mi, record, np.array([p["position"] for p in probes]),
+                                         PROBE_INSIDE_MIN)}
     reasons = Counter(re.sub(r"[\d.]+", "#", str(r.get("reason"))) for r in samples if r.get("status") != "ok")
     result["rejected_probes"] = dict(reasons)
     return result
