@@ -54,6 +54,7 @@ MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".toml")
 def scene_config(scene: Path, args: argparse.Namespace) -> str:
     source = "mitsuba_xml" if scene.suffix.lower() == ".xml" else "mesh"
     return "\n".join([
+        "[build]", f"seed = {args.seed}",
         "[scenes]", f'source = "{source}"', f"paths = [{json.dumps(str(scene))}]",
         "[panoramas]", "count = 2", "height = 32", "width = 64",
         "[lights]", "scale_range = [300.0, 300.0]", f"pilot_spp = {args.spp}", f'source_sky = "{args.source_sky}"',
@@ -309,6 +310,7 @@ def main() -> None:
     parser.add_argument("--spp", type=int, default=64)
     parser.add_argument("--xml-spp", type=int, default=256, help="spp of the XML-camera comparison renders")
     parser.add_argument("--per-room", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0, help="build.seed: other views, other panoramas, other pilot")
     parser.add_argument("--source-sky", choices=("replace", "keep"), default="replace",
                         help="lights.source_sky (a scene's own sky: replaced through openings, or kept)")
     parser.add_argument("--min-headroom", type=float, default=2.0,
