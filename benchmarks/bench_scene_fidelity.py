@@ -292,6 +292,9 @@ def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]
     if supplied:
         result["source_cameras"] = {"n": len(supplied),
                                     **placement(scene_mi, record, np.array([c["origin"] for c in supplied]))}
+    refused = [c for c in rows(root, "cameras", ok_only=False) if c.get("supplied") and c.get("status") != "ok"]
+    if refused:
+        result["source_cameras_rejected"] = dict(Counter(str(c.get("reason")) for c in refused))
     samples = [r for r in rows(root, "probe_sampling", ok_only=False) if r.get("probe_id")]
     probes = [r for r in samples if r.get("status") == "ok"]
     result["kept_probes"] = {"n": len(probes),
