@@ -28,7 +28,7 @@ def test_cameras_outside_the_open_front_or_under_the_floor_are_rejected():
     assert "no walkable floor" in reason or "outside the house" in reason
     below, _ = source_view_check(scene, _pose((1.0, -0.5, 1.0), (1.0, -0.5, 0.0)), rules)
     assert below is not None
-    inside, figures = source_view_check(scene, _pose((1.0, 1.1, 1.4), (1.0, 1.0, 0.0)), rules)
+    inside, figures = source_view_check(scene, _pose((1.0, 1.1, 1.2), (1.0, 1.0, 0.0)), rules)
     assert inside is None, inside
     assert figures["floor_y"] == pytest.approx(0.0, abs=1e-5) and figures["inside_fraction"] >= 0.7
 
@@ -36,5 +36,5 @@ def test_cameras_outside_the_open_front_or_under_the_floor_are_rejected():
 def test_a_camera_looking_out_of_the_opening_is_rejected():
     record = open_front_box(2.0)
     scene, rules = build_scene(record), scaled_floor_rules(record.bbox())
-    reason, _ = source_view_check(scene, _pose((1.0, 1.1, 1.5), (1.0, 1.1, 5.0)), rules)
+    reason, _ = source_view_check(scene, _pose((1.0, 1.1, 1.1), (1.0, 1.1, 5.0)), rules)
     assert reason is not None and "mostly outside" in reason

@@ -38,7 +38,7 @@ def test_a_foreign_house_is_normalised_and_the_record_says_how(tmp_path: Path) -
     rows = _lights_rows(tmp_path / "f", scenes={"paths": [str(foreign_house(tmp_path / "scene"))]})
     (row,) = rows
     cal = json.loads(row["calibration"])
-    assert cal["pilot_views"] == 8 and len(cal["pilot_per_view"]) == 8
+    assert cal["pilot_views"] == 16 and len(cal["pilot_per_view"]) == 16
     assert row["normalisation"] == pytest.approx(cal["reference_median"] / cal["pilot_median_luminance"], rel=1e-5)
     assert row["sky"] == "pool" and cal["sky_reason"] == "5 window(s)"  # its windows look onto the pool
     store = Store(str(tmp_path / "f"))

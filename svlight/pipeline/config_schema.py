@@ -91,7 +91,7 @@ class LightsConfig:
                                   "lamp-lit one at e=300 (docs/render_calibration.md)")
     normalise_foreign: bool = opt(True, doc="bring every non-procedural scene to the procedural houses' exposure "
                                             "(median 0.18 at e=300) with a pilot render before e is applied")
-    pilot_views: int = opt(8, range=(1, 64), doc="low-resolution views the normalisation pilot renders (more "
+    pilot_views: int = opt(16, range=(1, 64), doc="low-resolution views the normalisation pilot renders (more "
                                                  "views: a factor less dependent on the views drawn)")
     pilot_width: int = opt(64, range=(8, 1024), doc="pilot image width (4:3)")
     pilot_spp: int = opt(16, range=(1, 4096), doc="pilot samples per pixel")

@@ -32,7 +32,7 @@ from scipy.sparse.csgraph import connected_components
 from svlight.render.raycast import cast_rays
 
 FLOOR_SLOPE_DEG = 20.0
-INSIDE_DIRECTIONS = 64
+INSIDE_DIRECTIONS = 256  # a 64-ray estimate moved by ±6% and flipped points at open fronts across the threshold
 TEST_HEIGHT_M = 1.2
 LINK_HEIGHT_M = 1.2
 LINTEL_GAP_M = 0.15  # below the ceiling: a door's lintel blocks a link there, an open-plan room does not

@@ -56,15 +56,17 @@ class Pilot:
 
 def pilot_poses(scene: mi.Scene, record: SceneRecord, rng: np.random.Generator, count: int,
                 tries_per_view: int = 10, rules: FloorRules | None = None,
-                height_range: tuple[float, float] = (1.2, 1.8)) -> list[dict[str, Any]]:
+                height_range: tuple[float, float] = (1.2, 1.8), **view_rules: Any) -> list[dict[str, Any]]:
     """Up to ``count`` views: the source's own viewpoints that would be kept first, then valid sampled
-    views, rooms in turn (``rules``: the scene's floor rules, the defaults when None)."""
+    views, rooms in turn (``rules``: the scene's floor rules, the defaults when None; ``view_rules``: the
+    cameras' ``pitch_range``, ``fov_range``, ``min_hit_fraction``, ... so the pilot sees what cameras will)."""
     from svlight.render.source_views import source_view_check
 
     rules = rules or FloorRules()
     own = [{"origin": list(v.origin), "target": list(v.target), "up": list(v.up), "fov_deg": float(v.fov_deg)}
            for v in record.viewpoints]
-    poses = [p for p in own if source_view_check(scene, p, rules)[0] is None][:count]
+    min_hit = float(view_rules.get("min_hit_fraction", 0.5))
+    poses = [p for p in own if source_view_check(scene, p, rules, min_hit_fraction=min_hit)[0] is None][:count]
     rooms = house_rooms(scene, record, min_headroom=rules.min_headroom, min_inside=rules.min_inside,
                         min_wall_distance=rules.min_wall_distance, min_room_area=rules.min_room_area,
                         cell_size=rules.cell_size)
@@ -75,7 +77,7 @@ def pilot_poses(scene: mi.Scene, record: SceneRecord, rng: np.random.Generator, 
         _, region = rooms[attempt % len(rooms)]
         (pose, _), = sample_viewpoints(scene, region, rng, 1, width=64, height=48, height_range=height_range,
                                        min_wall_distance=rules.min_wall_distance, min_headroom=rules.min_headroom,
-                                       min_inside=rules.min_inside)
+                                       min_inside=rules.min_inside, **view_rules)
         if pose is not None:
             poses.append(pose)
     return poses
@@ -92,10 +94,10 @@ def openings_fraction(scene: mi.Scene, points: np.ndarray, directions: int = OPE
 
 
 def survey(record: SceneRecord, rng: np.random.Generator, views: int = 4, rules: FloorRules | None = None,
-           height_range: tuple[float, float] = (1.2, 1.8)) -> Pilot:
+           height_range: tuple[float, float] = (1.2, 1.8), **view_rules: Any) -> Pilot:
     """The pilot's views and the share of rays leaving the scene from them (geometry only, no render)."""
     geometry = build_scene(record)
-    poses = pilot_poses(geometry, record, rng, views, rules=rules, height_range=height_range)
+    poses = pilot_poses(geometry, record, rng, views, rules=rules, height_range=height_range, **view_rules)
     return Pilot(poses, openings_fraction=openings_fraction(geometry, [p["origin"] for p in poses]))
 
 

@@ -104,8 +104,12 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
 
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     # Its own generator: the e draws of ctx.rng stay what they were without normalisation.
+    cams = ctx.config.cameras
     probe = survey(record, np.random.default_rng(ctx.seed("pilot")), cfg.pilot_views,
-                   rules=_floor_rules(ctx, record), height_range=tuple(ctx.config.cameras.height_m))
+                   rules=_floor_rules(ctx, record), height_range=tuple(cams.height_m),
+                   pitch_range=tuple(cams.pitch_deg), fov_range=tuple(cams.fov_deg),
+                   min_hit_fraction=cams.min_hit_fraction,
+                   max_single_surface_fraction=cams.max_single_surface_fraction)
     sky, why = choose_sky(n_windows=n_windows, has_own_sky=has_sky, openings=probe.openings_fraction,
                           pool_size=len(pool), policy=cfg.source_sky, min_openings=cfg.min_openings_fraction)
     # The pilot sees the scene with its final sky: the own sky at scale 1, or the drawn pool panorama at
@@ -144,7 +148,8 @@ STAGE = Stage(
     version=4,
     inputs=("ingest", "panoramas"),
     # The pilot looks from where the cameras stage will: its floor rules and heights are inputs too.
-    config=("lights", "cameras.height_m", "cameras.min_headroom_m", "cameras.min_wall_distance",
+    config=("lights", "cameras.height_m", "cameras.pitch_deg", "cameras.fov_deg", "cameras.min_hit_fraction",
+            "cameras.max_single_surface_fraction", "cameras.min_headroom_m", "cameras.min_wall_distance",
             "cameras.min_room_area_m2", "cameras.min_inside_fraction"),
     unit="scene variant",
     schema=LIGHTS_FIELDS,
