@@ -148,3 +148,20 @@ def test_a_probe_inside_a_lamp_is_found():
     causes = placement_causes(build_scene(record), np.array([[2.2, 1.2, 2.2], [1.0, 1.2, 1.0]]),
                               np.array([-1, -1]), checks)
     assert causes == ["probe inside an emitter", None]
+
+
+def test_a_probe_past_the_floor_edge_under_a_leaning_wall_is_rejected():
+    from render_scenes import ROOM_LABELS, box_shapes, quad
+
+    from svlight.render.probe_sampling import PlacementChecks, placement_causes
+
+    # A 4 x 2.6 x 3 box whose +X wall leans out: 4.0 at the floor, 4.1 at the ceiling (cbox's red wall).
+    shapes = [s for k, s in enumerate(box_shapes((0, 0, 0), (4, 2.6, 3), inward=True, name="room",
+                                                 labels=ROOM_LABELS)) if k != 1]
+    shapes.append(quad((4.05, 1.3, 1.5), (0.05, 1.3, 0.0), (0.0, 0.0, 1.5), name="leaning", label="wall"))
+    shapes[2] = quad((2.0, 0.0, 1.5), (0.0, 0.0, 1.5), (2.0, 0.0, 0.0), name="floor", label="floor")
+    shapes[3] = quad((2.05, 2.6, 1.5), (2.05, 0.0, 0.0), (0.0, 0.0, 1.5), name="ceiling", label="ceiling")
+    record = SceneRecord("leaning", "mesh", shapes)
+    causes = placement_causes(build_scene(record), np.array([[4.06, 2.3, 1.5], [3.9, 2.3, 1.5]]),
+                              np.array([-1, -1]), PlacementChecks())
+    assert causes == ["probe over no floor", None]

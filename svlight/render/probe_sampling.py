@@ -25,7 +25,7 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
-from svlight.render.floor import sphere_directions, walkable_floors
+from svlight.render.floor import sphere_directions, vertical_crossings, walkable_floors
 from svlight.render.raycast import cast_rays
 from svlight.render.sensors import pixel_directions, pose_frame
 
@@ -60,6 +60,10 @@ def placement_causes(scene: mi.Scene, positions: np.ndarray, hit_shapes: np.ndar
                                 min_inside=checks.floor_min_inside)
     lowest = np.where(np.isfinite(floors).any(axis=1), np.nanmin(np.where(np.isfinite(floors), floors, np.inf),
                                                                  axis=1), -np.inf)
+    # Any horizontal surface (floor, table top) under the probe: past a floor's edge where a model's
+    # slanted wall does not meet it, a probe has none (and no walkable floor to be below either).
+    ys, flat = vertical_crossings(scene, p[:, [0, 2]], y_start)
+    supported = (flat & (np.nan_to_num(ys, nan=np.inf) <= p[:, 1:2] + BELOW_FLOOR_TOLERANCE_M)).any(axis=1)
     causes: list[str | None] = []
     for i in range(len(p)):
         if int(hit_shapes[i]) in checks.emitters:
@@ -70,6 +74,8 @@ def placement_causes(scene: mi.Scene, positions: np.ndarray, hit_shapes: np.ndar
             causes.append("probe outside the house")
         elif p[i, 1] < lowest[i] - BELOW_FLOOR_TOLERANCE_M:
             causes.append("probe below the floor")
+        elif not supported[i]:
+            causes.append("probe over no floor")
         else:
             causes.append(None)
     return causes
