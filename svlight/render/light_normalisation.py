@@ -71,15 +71,23 @@ def pilot_poses(scene: mi.Scene, record: SceneRecord, rng: np.random.Generator, 
                         min_wall_distance=rules.min_wall_distance, min_room_area=rules.min_room_area,
                         cell_size=rules.cell_size)
     height_range = (height_range[0] * rules.height_scale, height_range[1] * rules.height_scale)
-    for attempt in range(count * tries_per_view):
-        if len(poses) >= count or not rooms:
-            break
-        _, region = rooms[attempt % len(rooms)]
-        (pose, _), = sample_viewpoints(scene, region, rng, 1, width=64, height=48, height_range=height_range,
-                                       min_wall_distance=rules.min_wall_distance, min_headroom=rules.min_headroom,
-                                       min_inside=rules.min_inside, **view_rules)
-        if pose is not None:
-            poses.append(pose)
+    # Rooms in turn, one valid view each per round (as the cameras stage draws per_room views per room):
+    # a room where views often fail is not under-represented, nor one where they succeed over-represented.
+    tries = np.zeros(len(rooms), int)
+    budget = 2 * count * tries_per_view  # candidates in all: a house whose views all fail stays cheap
+    while rooms and len(poses) < count and (tries < tries_per_view * count).any() and tries.sum() < budget:
+        for k, (_, region) in enumerate(rooms):
+            for _ in range(tries_per_view):
+                if len(poses) >= count or tries[k] >= tries_per_view * count:
+                    break
+                tries[k] += 1
+                (pose, _), = sample_viewpoints(scene, region, rng, 1, width=64, height=48, height_range=height_range,
+                                               min_wall_distance=rules.min_wall_distance,
+                                               min_headroom=rules.min_headroom, min_inside=rules.min_inside,
+                                               **view_rules)
+                if pose is not None:
+                    poses.append(pose)
+                    break
     return poses
 
 
