@@ -64,6 +64,37 @@ def test_images_and_probes_are_physical(smoke_root: Path) -> None:
     assert (depth[depth < 20.0] <= extent + 1e-3).all()
 
 
+def test_camera_images_are_denoised_with_the_raw_image_kept(smoke_root: Path) -> None:
+    store = Store(str(smoke_root))
+    for img in current_table(store, "render_camera").to_pylist():
+        assert img["denoiser"].startswith("oidn 2.5") and img["denoise_skipped"] == "" and img["raw_stored"]
+        arr = store.read_arrays(img["array_path"])
+        assert arr["rgb_raw"].shape == arr["rgb"].shape and not np.array_equal(arr["rgb_raw"], arr["rgb"])
+
+
+def test_adaptive_probes_record_their_spp_and_error(smoke_root: Path) -> None:
+    cfg = _cfg(smoke_root).probes
+    for p in current_table(Store(str(smoke_root)), "render_probes").to_pylist():
+        assert p["sampling"] == "adaptive" and p["spp"] % cfg.round_spp == 0
+        assert cfg.min_rounds * cfg.round_spp <= p["spp"] <= cfg.max_spp
+        assert np.isfinite(p["sh_error_l2"]) and np.isfinite(p["sh_error_l5"])
+        if p["converged"]:
+            assert p["sh_error_l2"] <= cfg.tol_l2 and p["sh_error_l5"] <= cfg.tol_l5
+        else:
+            assert p["spp"] == cfg.max_spp
+
+
+def test_a_denoiser_that_cannot_load_is_recorded_and_the_build_goes_on(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.setitem(sys.modules, "pyoidn", None)  # `import pyoidn` fails in this (sync) build
+    root = tmp_path / "root"
+    report = run_build(_cfg(root), str(root), BuildOptions(cluster="sync", until="render_camera"))
+    assert report.exit_code == 0, [s.failures for s in report.stages]
+    store = Store(str(root))
+    for img in current_table(store, "render_camera").to_pylist():
+        assert img["denoiser"] == "" and img["denoise_skipped"].startswith("pyoidn unavailable:")
+        assert not img["raw_stored"] and "rgb_raw" not in store.read_arrays(img["array_path"])
+
+
 def test_probe_positions_follow_the_camera_facing_normal(smoke_root: Path) -> None:
     store = Store(str(smoke_root))
     for row in current_table(store, "probe_sampling").to_pylist():
@@ -122,14 +153,21 @@ def test_dark_probes_are_rejected_not_failed(tmp_path: Path) -> None:
 
 
 def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
-    root = tmp_path / "root"
-    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Builds are
-    # deterministic (keyed seeds, exact ray casts): seed 2 gives views with such a probe.
-    cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": 2})
-    report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
-    assert report.exit_code == 0
-    reasons = rejections(Store(str(root)), "probe_sampling")
-    assert reasons and all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Which views
+    # show such a probe depends on the keyed poses, so try a few seeds: at least one must, and every
+    # rejection must carry the reason.
+    found: list[str] = []
+    for seed in range(6):
+        root = tmp_path / f"root{seed}"
+        cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed})
+        report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
+        assert report.exit_code == 0
+        reasons = rejections(Store(str(root)), "probe_sampling")
+        assert all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+        found += list(reasons)
+        if found:
+            break
+    assert found
 
 
 def test_two_processes_give_bit_identical_builds(tmp_path: Path) -> None:
@@ -150,9 +188,11 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
 
     root = tmp_path / "copy"
     shutil.copytree(smoke_root, root)
-    cfg = _cfg(root, **{"probes.spp": 8})
+    cfg = _cfg(root, **{"probes.spp": 8, "probes.sampling": "fixed"})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync"))
     ran = {s.name: s.submitted for s in report.stages}
+    probes = current_table(Store(str(root)), "render_probes").to_pylist()
+    assert all(p["sampling"] == "fixed" and p["spp"] == 8 and p["sh_error_l5"] is None for p in probes)
     for upstream in ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling"):
         assert ran[upstream] == 0, (upstream, ran)
     for downstream in ("render_probes", "filter", "sh_fit", "split"):

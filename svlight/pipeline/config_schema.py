@@ -1,8 +1,8 @@
-"""Typed configuration sections: every paper parameter is a named default (DESIGN.md §1).
+"""Typed configuration sections: every paper parameter is a named default (Garon et al. 2019).
 
 Field metadata:
 - ``range``: inclusive (low, high) bounds for a number, or for both ends of a (low, high) pair;
-- ``choices``: the allowed strings;
+- ``choices``: the allowed values (strings, or numbers and tuples a network fixes);
 - ``ordered=False``: a pair that is not a (low, high) range (e.g. width x height);
 - ``key=False``: left out of unit keys (e.g. input paths, whose content digests are keyed instead).
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 
-def opt(default: Any, *, range: tuple[float, float] | None = None, choices: tuple[str, ...] | None = None,
+def opt(default: Any, *, range: tuple[float, float] | None = None, choices: tuple[Any, ...] | None = None,
         key: bool = True, ordered: bool = True, doc: str = "") -> Any:
     """A config field with validation metadata (``ordered``: a (low, high) pair must have low ≤ high)."""
     meta = {"range": range, "choices": choices, "key": key, "ordered": ordered, "doc": doc}
@@ -35,29 +35,55 @@ class ProceduralConfig:
     max_rooms: int = opt(4, range=(1, 32))
     room_size: tuple[float, float] = opt((3.0, 6.0), range=(1.5, 30.0), doc="room width/depth range, m")
     room_height: tuple[float, float] = opt((2.5, 3.0), range=(2.0, 6.0), doc="ceiling height range, m")
-    furniture_per_room: tuple[int, int] = opt((1, 4), range=(0, 12))
+    furniture_per_room: tuple[int, int] = opt((6, 14), range=(0, 40),
+                                              doc="furniture pieces wanted per room (homes: lamps not counted; "
+                                                  "as many as fit)")
     window_probability: float = opt(0.6, range=(0.0, 1.0), doc="per exterior wall")
     lamp_probability: float = opt(0.3, range=(0.0, 1.0))
-    lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8))
-    light_base_radiance: float = opt(0.12, range=(1e-6, 1e3),
+    lights_per_room: tuple[int, int] = opt((1, 2), range=(0, 8), doc="ceiling fixtures (panels or pendants)")
+    style: str = opt("homes", choices=("homes", "boxes"),
+                     doc="homes: furnished, textured rooms (docs/scenes.md); boxes: plain box rooms (smoke house)")
+    l_shape_probability: float = opt(0.4, range=(0.0, 1.0),
+                                     doc="homes: chance a room with a free exterior corner is L-shaped")
+    glass_panes: bool = opt(True, doc="homes: a thin dielectric pane in every window (the opening stays the window)")
+    light_base_radiance: float = opt(0.034, range=(1e-6, 1e3),
                                      doc="emitter radiance before the lights stage's e~U[100,500] rescale; "
-                                         "0.12 puts the median image luminance near 0.18 at e=300 "
-                                         "(docs/render_calibration.md)")
+                                         "0.034 puts the median image luminance of the homes style near 0.18 "
+                                         "at e=300 (docs/render_calibration.md)")
+
+
+@dataclass
+class ThreedFrontConfig:
+    future_path: str = opt("", key=False, doc="the 3D-FUTURE-model folder (model_info.json + one folder per model "
+                                              "jid); its models' content is keyed, not the path")
+    texture_path: str = opt("", key=False, doc="the 3D-FRONT-texture folder for floor / wall / ceiling textures; "
+                                               "empty = those meshes keep their colours")
+    missing: str = opt("fail", choices=("fail", "skip"), key=False,
+                       doc="keyed through each house's digest; a missing model, texture or category: fail the house naming the file, or skip the "
+                           "object and record it (meta skipped / skipped_count); real 3D-FRONT needs skip for "
+                           "its unpublished models")
+    lamp_radiance: float = opt(0.12, range=(1e-6, 1e3), key=False,
+                               doc="keyed through each house's digest; radiance of lamp shades / bulbs and LightBand meshes before the lights stage "
+                                   "(normalised like every foreign source; 0.12 = the procedural lights)")
 
 
 @dataclass
 class ScenesConfig:
-    source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml"))
+    source: str = opt("procedural", choices=("procedural", "mesh", "mitsuba_xml", "3dfront"))
     n_houses: int = opt(8, range=(1, 10_000_000), doc="procedural houses to generate")
     max_files: int = opt(0, range=(0, 10_000_000), doc="mesh / XML sources: at most this many files; 0 = all")
     seed: int = opt(0, range=(0, 2**31 - 1), doc="procedural generator seed")
-    paths: list = opt([], key=False, doc="mesh sidecars / XML files or folders (content is keyed, not the path)")
+    paths: list = opt([], key=False, doc="mesh sidecars / XML files / 3D-FRONT house files or folders (content "
+                                         "is keyed, not the path)")
     allow_outside_files: bool = opt(False, key=False,
                                     doc="XML scenes and mesh sidecars (their mesh, MTL, textures, glTF buffers) "
                                         "may name files outside their own folder (refused by "
                                         "default); not keyed: it decides whether a unit fails, not what it makes, "
                                         "so rerun refused units with --retry-failed")
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
+    # Not keyed here: each 3D-FRONT house's digest (an ingest input) carries its keyed values, so the
+    # other sources' ingest keys stay what they were.
+    threedfront: ThreedFrontConfig = field(default_factory=ThreedFrontConfig, metadata={"key": False})
 
 
 @dataclass
@@ -110,7 +136,11 @@ class CamerasConfig:
     pitch_deg: tuple[float, float] = opt((-15.0, 10.0), range=(-89.0, 89.0))
     fov_deg: tuple[float, float] = opt((50.0, 70.0), range=(10.0, 150.0), doc="horizontal field of view")
     min_wall_distance: float = opt(0.5, range=(0.0, 10.0), doc="m; closer views are rejected")
-    max_single_surface_fraction: float = opt(0.7, range=(0.0, 1.0))
+    max_single_surface_fraction: float = opt(0.5, range=(0.0, 1.0),
+                                             doc="views where one shape takes more of the ray grid are rejected")
+    min_visible_objects: int = opt(3, range=(0, 1000),
+                                   doc="views seeing fewer objects (furniture, lamps) are rejected; a room with "
+                                       "fewer objects asks for all of them (docs/pipeline.md)")
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
     max_tries: int = opt(20, range=(1, 10_000))
@@ -128,9 +158,15 @@ class CamerasConfig:
 class CameraRenderConfig:
     width: int = opt(640, range=(8, 8192))
     height: int = opt(480, range=(8, 8192))
-    spp: int = opt(512, range=(1, 1 << 20))
+    spp: int = opt(128, range=(1, 1 << 20),
+                   doc="RGB samples per pixel; 128 denoised match the paper's 512 noisy (relative MSE, 2 of 3 images) "
+                       "(docs/render_calibration.md); the paper preset keeps 512")
     integrator: str = opt("path", choices=("path", "bdpt"))
-    max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (DESIGN.md §7)")
+    max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (a fixed 8 loses 2-3% of the energy in a closed bright room)")
+    denoise: str = opt("oidn", choices=("oidn", "none"),
+                       doc="Open Image Denoise (HDR, albedo + normal AOVs) on the RGB image; 'none' keeps it raw")
+    keep_raw: bool = opt(True, doc="also store the noisy image as 'rgb_raw' when the image is denoised")
+    aov_spp: int = opt(64, range=(1, 1 << 16), doc="samples per pixel of the albedo/depth/normal pass")
 
 
 @dataclass
@@ -143,9 +179,27 @@ class ProbeSamplingConfig:
 @dataclass
 class ProbesConfig:
     face_size: int = opt(64, range=(2, 4096))
-    spp: int = opt(1024, range=(1, 1 << 20))
+    spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
     integrator: str = opt("path", choices=("path", "bdpt"))
     max_depth: int = opt(-1, range=(-1, 1024))
+    sampling: str = opt("fixed", choices=("fixed", "adaptive"),
+                        doc="'adaptive': rounds of round_spp until the SH coefficients' estimated relative error "
+                            "is within tol_l2 and tol_l5 (or max_spp); at the paper's error it costs more than "
+                            "'fixed' (docs/render_calibration.md)")
+    round_spp: int = opt(32, range=(1, 1 << 16), doc="adaptive: samples per texel per round (distinct seeds)")
+    min_rounds: int = opt(8, range=(2, 1 << 16),
+                          doc="adaptive: rounds before the error estimate is trusted (4 let a heavy-tailed probe stop "
+                              "early at twice its estimated error)")
+    max_spp: int = opt(2048, range=(2, 1 << 20), doc="adaptive: stop here even if not converged")
+    tol_l2: float = opt(0.0011, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 2 to reach; 0.0011 is what the paper's "
+                            "fixed 1,024 spp reaches on the median probe (docs/render_calibration.md)")
+    tol_l5: float = opt(0.0020, range=(1e-6, 1.0),
+                        doc="adaptive: relative L2 error of SH degrees <= 5 to reach; 0.0020 is the paper's "
+                            "median at 1,024 spp (docs/render_calibration.md)")
+    confidence: float = opt(0.95, range=(0.5, 0.999),
+                            doc="adaptive: stop when this quantile of each probe's estimated error is within "
+                                "tolerance (0.5: its median)")
     far_m: float = opt(20.0, range=(0.1, 1e5), doc="depth given to texels that see no surface")
 
 
@@ -186,9 +240,13 @@ class SplitConfig:
 
 @dataclass
 class TrainConfig:
-    image_size: tuple[int, int] = opt((341, 256), range=(16, 4096), ordered=False, doc="global path input, width x height")
-    patch_size: int = opt(150, range=(16, 1024))
-    mask_size: tuple[int, int] = opt((16, 21), range=(1, 256), ordered=False, doc="coordinate mask rows x cols")
+    # The network's input sizes are fixed (paper §4.1; svlight.train.model): one allowed value each,
+    # refused when the config is read rather than by the model mid-run.
+    image_size: tuple[int, int] = opt((341, 256), choices=((341, 256),), ordered=False,
+                                      doc="global path input, width x height (fixed by the network)")
+    patch_size: int = opt(150, choices=(150,), doc="local patch side, pixels (fixed by the network)")
+    mask_size: tuple[int, int] = opt((16, 21), choices=((16, 21),), ordered=False,
+                                     doc="coordinate mask rows x cols (fixed by the network)")
     batch_size: int = opt(20, range=(1, 4096))
     lr: float = opt(1e-4, range=(0.0, 1.0))
     lr_late: float = opt(1e-5, range=(0.0, 1.0))

@@ -1,9 +1,11 @@
-"""The scene camera's HDR image with its albedo, depth and normal AOVs (DESIGN.md §1, §7).
+"""The scene camera's HDR image with its albedo, depth and normal AOVs (the paper's 640×480 camera; AOV depth is the ray distance, 0 on a miss).
 
 RGB and AOVs are two passes over the same scene and sensor: the chosen integrator at
 ``spp``, then Mitsuba's ``aov`` integrator on its own at ``aov_spp``. Wrapping the
 integrator in ``aov`` gives the same result but doubles the cost of every RGB sample
 (measured: 2.6 vs 1.3 µs CPU per sample), while the AOVs converge in a few dozen samples.
+The albedo and normal AOVs also guide the denoiser (``svlight.render.denoise``), which the
+render_camera stage runs on the RGB image.
 """
 
 from __future__ import annotations

@@ -22,7 +22,8 @@ from svlight.render.floor import FloorRules, floor_under, inside_fraction, walka
 
 def source_view_check(scene: mi.Scene, pose: dict[str, Any], rules: FloorRules, *, width: int = 64,
                       height: int = 48, min_hit_fraction: float = 0.5,
-                      labels: Sequence[str] | None = None) -> tuple[str | None, dict[str, Any]]:
+                      labels: Sequence[str] | None = None, objects: np.ndarray | None = None,
+                      see_through: np.ndarray | None = None) -> tuple[str | None, dict[str, Any]]:
     """``(reason or None, figures)`` for a source's own camera ``pose``."""
     origin = np.asarray(pose["origin"], np.float64)
     y_start = float(np.asarray(scene.bbox().min)[1]) - 1.0
@@ -31,7 +32,8 @@ def source_view_check(scene: mi.Scene, pose: dict[str, Any], rules: FloorRules, 
     floor = floor_under(floors[0], ceilings[0], -np.inf, float(origin[1]))
     inside = float(inside_fraction(scene, origin[None])[0])
     figures: dict[str, Any] = {"floor_y": floor[0] if floor else None, "inside_fraction": inside,
-                               **view_figures(scene, pose, width, height, labels=labels)}
+                               **view_figures(scene, pose, width, height, labels=labels, objects=objects,
+                                              see_through=see_through)}
     reason = placement_reason(floor, inside, rules.min_inside)
     if reason is None and figures["hit_fraction"] < min_hit_fraction:
         reason = (f"the view is mostly outside ({figures['hit_fraction']:.0%} of rays hit geometry "

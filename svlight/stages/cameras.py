@@ -29,7 +29,7 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.cameras import house_rooms, sample_viewpoints
+    from svlight.render.cameras import house_rooms, objects_in_room, sample_viewpoints, scene_objects
     from svlight.render.floor import scaled_floor_rules
     from svlight.render.scene_builder import build_scene
     from svlight.render.source_views import source_view_check
@@ -40,6 +40,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
+    objects, see_through = scene_objects(record)
     # A scene smaller than a house (a 2 m Cornell box) gets rules scaled to it; the config values are caps.
     rules = scaled_floor_rules(record.bbox(), min_headroom=cfg.min_headroom_m, min_wall_distance=cfg.min_wall_distance,
                                min_room_area=cfg.min_room_area_m2, min_inside=cfg.min_inside_fraction)
@@ -51,13 +52,15 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     reasons: Counter[str] = Counter()
     for room, region in rooms:
         kept = 0
+        wanted_objects = min(cfg.min_visible_objects, objects_in_room(record, objects, room))
         for attempt in range(cfg.max_tries):
             (pose, validity), = sample_viewpoints(
                 scene, region, ctx.rng, 1, width=rcfg.width, height=rcfg.height, height_range=height_range,
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=rules.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
-                min_hit_fraction=cfg.min_hit_fraction, min_headroom=rules.min_headroom,
-                min_inside=rules.min_inside, labels=labels)
+                min_hit_fraction=cfg.min_hit_fraction, min_visible_objects=wanted_objects,
+                min_headroom=rules.min_headroom, min_inside=rules.min_inside, labels=labels,
+                objects=objects, see_through=see_through)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
@@ -74,7 +77,8 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     for i, v in enumerate(record.viewpoints):
         pose = {"origin": v.origin, "target": v.target, "up": v.up, "fov_deg": v.fov_deg}
         reason, figures = source_view_check(scene, pose, rules, width=rcfg.width, height=rcfg.height,
-                                            min_hit_fraction=cfg.min_hit_fraction, labels=labels)
+                                            min_hit_fraction=cfg.min_hit_fraction, labels=labels,
+                                            objects=objects, see_through=see_through)
         row = _row(ctx, f"{ctx.unit_id}-s{i}", -1, pose, True, figures)
         if reason is not None:
             reasons[_reason_kind(reason)] += 1
