@@ -285,7 +285,8 @@ def _recorded_rejections(store: Store, stage: str, keys: set[str]) -> list[str]:
     if table is None or "reason" not in table.column_names:
         return []
     rejected = table.filter(pc.equal(table["status"], Status.REJECTED.value)).select(["unit_id", "reason"])
-    return [f"{stage} {r['unit_id']}: {r['reason']}" for r in rejected.to_pylist()[:MAX_REJECTION_LINES]]
+    lines = dict.fromkeys(f"{stage} {r['unit_id']}: {r['reason']}" for r in rejected.to_pylist())  # one per item
+    return list(lines)[:MAX_REJECTION_LINES]
 
 
 class _LazyExecutor:
