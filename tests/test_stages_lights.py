@@ -44,7 +44,8 @@ def test_a_foreign_house_is_normalised_and_the_record_says_how(tmp_path: Path) -
     store = Store(str(tmp_path / "f"))
     scale = store.read_arrays(row["array_path"])["emission_scale"]
     # The pool panorama through its windows was in the pilot: it takes the factor too.
-    assert store.read_attrs(row["array_path"])["window_scale"] == pytest.approx(30.0 * row["normalisation"])
+    default_window_scale = smoke_config(str(tmp_path / "f")).lights.window_scale
+    assert store.read_attrs(row["array_path"])["window_scale"] == pytest.approx(default_window_scale * row["normalisation"])
     (house,) = current_table(store, "ingest").to_pylist()
     emitter = store.read_arrays(house["array_path"])["emission"].max(axis=1) > 0
     lit = scale[emitter & (scale > 0)]
