@@ -27,9 +27,12 @@ from svlight.pipeline.store import Store
 
 @pytest.fixture(scope="module")
 def root(tmp_path_factory) -> Path:
-    """Three procedural houses at the smoke preset's sizes (8x8 faces, 64x48 images)."""
+    """Three procedural houses at the smoke preset's sizes (8x8 faces, 64x48 images).
+
+    The plain boxes style: this file tests the dataset's layout, and furnished homes take twice as long.
+    """
     path = tmp_path_factory.mktemp("split3")
-    cfg = preset_config("smoke", {"scenes": {"source": "procedural", "n_houses": 3}})
+    cfg = preset_config("smoke", {"scenes": {"source": "procedural", "n_houses": 3, "procedural": {"style": "boxes"}}})
     report = run_build(cfg, str(path), BuildOptions(cluster="sync"))
     assert report.exit_code == 0, [s.failures for s in report.stages]
     return path
