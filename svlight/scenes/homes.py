@@ -38,7 +38,7 @@ from svlight.scenes.materials import Finish, TextureBank, add_finish, ceiling_fi
 from svlight.scenes.materials import wall_finish
 from svlight.scenes.record import Room, SceneRecord, Shape
 from svlight.scenes.walls import Mesh, Rect2, box_mesh, merge_meshes, opening_mesh, planar_uvs, rectangle, wall_frame
-from svlight.scenes.walls import wall_mesh, wall_point
+from svlight.scenes.walls import hole_footprints, wall_mesh, wall_point
 
 ROOM_KINDS = ("living", "bedroom", "dining", "study")
 # (item, probability) in the order they are tried; items are furniture_library.build names.
@@ -287,20 +287,8 @@ Box = tuple[float, float, float, float, float, float]
 
 def _zones(walls, room: int) -> list[Box]:
     """3D boxes in front of this room's doors (the leaf's swing) and windows that stay free."""
-    zones = []
-    for wall in walls:
-        if room not in (wall.owner, wall.other):
-            continue
-        into = np.array(wall.facing)[[0, 2]] * (1.0 if room == wall.owner else -1.0)
-        origin, u, _, _ = wall_frame(wall.start, wall.end, 0.0, wall.facing)
-        for (a0, _, a1, _), kind in zip(wall.holes, wall.hole_kinds):
-            depth = _DOOR_CLEARANCE if kind == "door" else _WINDOW_CLEARANCE
-            p0 = origin[[0, 2]] + (a0 - _GAP) * u[[0, 2]]
-            p1 = origin[[0, 2]] + (a1 + _GAP) * u[[0, 2]]
-            pts = np.stack([p0, p1, p0 + depth * into, p1 + depth * into])
-            lo, hi = pts.min(axis=0), pts.max(axis=0)
-            zones.append((float(lo[0]), 0.0, float(lo[1]), float(hi[0]), _TOP, float(hi[1])))
-    return zones
+    return [(x0, 0.0, z0, x1, _TOP, z1)
+            for x0, z0, x1, z1 in hole_footprints(walls, room, _DOOR_CLEARANCE, _WINDOW_CLEARANCE, _GAP)]
 
 
 def _hits(a: Box, b: Box, gap: float) -> bool:

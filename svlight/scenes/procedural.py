@@ -27,7 +27,7 @@ import numpy as np
 
 from svlight.scenes.furniture import KINDS, Piece, place, sample_piece, table
 from svlight.scenes.record import Room, SceneRecord, Shape
-from svlight.scenes.walls import Mesh, Rect2, opening_mesh, rectangle, wall_frame, wall_mesh, wall_point
+from svlight.scenes.walls import Mesh, Rect2, hole_footprints, opening_mesh, rectangle, wall_frame, wall_mesh, wall_point
 
 GENERATOR_VERSION = 2  # bump when the same (params, seed) would give a different house
 
@@ -266,21 +266,7 @@ def _hole_corners(wall: _Wall, hole: Rect2) -> list[list[float]]:
 
 def _clearance_zones(walls: list[_Wall], room: int) -> list[tuple[float, float, float, float]]:
     """Footprints (x0, z0, x1, z1) in front of this room's doors and windows that stay free."""
-    zones = []
-    for wall in walls:
-        if room not in (wall.owner, wall.other):
-            continue
-        into = np.array(wall.facing)[[0, 2]] * (1.0 if room == wall.owner else -1.0)
-        origin, u, _, _ = wall_frame(wall.start, wall.end, 0.0, wall.facing)
-        u2 = u[[0, 2]]
-        for (a0, _, a1, _), kind in zip(wall.holes, wall.hole_kinds):
-            depth = _DOOR_CLEARANCE if kind == "door" else _WINDOW_CLEARANCE
-            p0 = origin[[0, 2]] + (a0 - _GAP) * u2
-            p1 = origin[[0, 2]] + (a1 + _GAP) * u2
-            pts = np.stack([p0, p1, p0 + depth * into, p1 + depth * into])
-            lo, hi = pts.min(axis=0), pts.max(axis=0)
-            zones.append((float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
-    return zones
+    return hole_footprints(walls, room, _DOOR_CLEARANCE, _WINDOW_CLEARANCE, _GAP)
 
 
 def _overlaps(a, b, gap: float = 0.0) -> bool:

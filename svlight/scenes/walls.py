@@ -102,6 +102,31 @@ def wall_frame(
     return origin, u, v, flip
 
 
+def hole_footprints(walls: Iterable, room: int, door_depth: float, window_depth: float,
+                    gap: float) -> list[tuple[float, float, float, float]]:
+    """Plan footprints (x0, z0, x1, z1) in front of ``room``'s doors and windows that furniture keeps clear of.
+
+    ``walls`` have ``owner``/``other`` rooms, ``start``/``end`` (x, z), ``facing`` (the owner's side),
+    ``holes`` (a0, b0, a1, b1) and ``hole_kinds``; a footprint is ``gap`` wider than its hole on each
+    side and reaches ``door_depth`` or ``window_depth`` into the room.
+    """
+    zones = []
+    for wall in walls:
+        if room not in (wall.owner, wall.other):
+            continue
+        into = np.array(wall.facing)[[0, 2]] * (1.0 if room == wall.owner else -1.0)
+        origin, u, _, _ = wall_frame(wall.start, wall.end, 0.0, wall.facing)
+        u2 = u[[0, 2]]
+        for (a0, _, a1, _), kind in zip(wall.holes, wall.hole_kinds):
+            depth = door_depth if kind == "door" else window_depth
+            p0 = origin[[0, 2]] + (a0 - gap) * u2
+            p1 = origin[[0, 2]] + (a1 + gap) * u2
+            pts = np.stack([p0, p1, p0 + depth * into, p1 + depth * into])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            zones.append((float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
+    return zones
+
+
 def wall_point(origin: np.ndarray, u: np.ndarray, v: np.ndarray, a: float, b: float) -> np.ndarray:
     """The 3D point at wall coordinates (a along u, b along v)."""
     return origin + a * u + b * v
