@@ -26,16 +26,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import bdpt_scenes as scenes  # noqa: E402
 
-from svlight.render.bdpt import register_bdpt  # noqa: E402
+from svlight.mitsuba.bdpt import register_bdpt  # noqa: E402
 
 register_bdpt()
 
 def house_probe(integrator: dict, res: int, portals: bool, lamps: bool = True) -> mi.Scene:
     """A procedural house under a sunsky panorama (daylight scale 30 as the pipeline's default),
     probe at 1.2 m in the middle of a room with a window; ``lamps`` False: daylight only."""
-    from svlight.render.panorama import sunsky_panorama
-    from svlight.render.scene_builder import build_scene
-    from svlight.render.sensors import cubemap_sensor
+    from svlight.mitsuba.panorama import sunsky_panorama
+    from svlight.mitsuba.scene_builder import build_scene
+    from svlight.mitsuba.sensors import cubemap_sensor
     from svlight.scenes.procedural import generate_house
 
     record = generate_house("bench_house", seed=3)

@@ -38,16 +38,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from svlight.pipeline.config_schema import CameraRenderConfig, LightsConfig, ProbesConfig, ProceduralConfig
-from svlight.render.camera_render import render_camera
-from svlight.render.cameras import sample_viewpoints
-from svlight.render.denoise import denoise
-from svlight.render.panorama import sunsky_panorama
-from svlight.render.probe_render import render_cubemap, render_cubemap_adaptive
-from svlight.render.probe_sampling import sample_probes
-from svlight.render.scene_builder import build_scene
-from svlight.render.sensors import cubemap_sensor, pose_frame
-from svlight.render.sh_convergence import StopRule
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.camera_render import render_camera
+from svlight.placement.viewpoints import sample_viewpoints
+from svlight.mitsuba.denoise import denoise
+from svlight.mitsuba.panorama import sunsky_panorama
+from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
+from svlight.placement.probe_points import sample_probes
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.sensors import cubemap_sensor, pose_frame
+from svlight.sh.convergence import StopRule
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.procedural import ProceduralParams, generate_house
 from svlight.sh.basis import n_coeffs
 from svlight.sh.projection import project_cubemap

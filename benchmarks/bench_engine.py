@@ -35,15 +35,15 @@ import psutil
 import pyarrow as pa
 from rich.console import Console
 
-from svlight.data_manifests.io import compact, done_keys, read_stage, unit_statuses, write_part, write_plan
-from svlight.data_manifests.query import stage_status
+from svlight.storage.manifest_io import compact, done_keys, read_stage, unit_statuses, write_part, write_plan
+from svlight.storage.manifest_query import stage_status
 from svlight.pipeline.config import config_from_dict, config_to_dict, preset_config
 from svlight.pipeline.config_schema import Config
 from svlight.pipeline.execute import UnitTask, rows_to_table
-from svlight.pipeline.keys import unit_key
+from svlight.storage.keys import unit_key
 from svlight.pipeline.runner import BuildOptions, BuildReport, run_build
 from svlight.pipeline.stage import UnitContext, UnitSpec
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.testing import REGISTRY, STAGES
 
 MIB = 2**20

@@ -17,10 +17,10 @@ import time
 import numpy as np
 
 from svlight.pipeline.config import preset_config
-from svlight.render.camera_render import render_camera
-from svlight.render.cameras import objects_in_room, sample_viewpoints, scene_objects
-from svlight.render.scene_builder import build_scene
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.camera_render import render_camera
+from svlight.placement.viewpoints import objects_in_room, sample_viewpoints, scene_objects
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.procedural import generate_house
 from svlight.scenes.sources import procedural_params
 

@@ -18,11 +18,11 @@ import time
 import numpy as np
 
 from svlight.pipeline.config import preset_config
-from svlight.pipeline.store import Store
-from svlight.render.camera_render import render_camera
-from svlight.render.cameras import objects_in_room, sample_viewpoints, scene_objects
-from svlight.render.scene_builder import build_scene
-from svlight.render.variant import activate, choose_variant
+from svlight.storage.store import Store
+from svlight.mitsuba.camera_render import render_camera
+from svlight.placement.viewpoints import objects_in_room, sample_viewpoints, scene_objects
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.sources import list_houses, load_house
 from svlight.scenes.validate import validate_record
 

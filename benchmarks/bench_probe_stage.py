@@ -17,15 +17,15 @@ import drjit as dr
 import mitsuba as mi
 import numpy as np
 
-from svlight.data_manifests.io import write_part
-from svlight.data_manifests.query import current_table
+from svlight.storage.manifest_io import write_part
+from svlight.storage.manifest_query import current_table
 from svlight.pipeline.config import preset_config
 from svlight.pipeline.execute import UnitTask, rows_to_table
 from svlight.pipeline.runner import BuildOptions, run_build
 from svlight.pipeline.stage import PlanContext, UnitContext
-from svlight.pipeline.store import Store
-from svlight.render.scene_builder import build_scene
-from svlight.render.sensors import cubemap_sensor, pose_frame
+from svlight.storage.store import Store
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.sensors import cubemap_sensor, pose_frame
 from svlight.stages import render_probes
 from svlight.stages.scene_inputs import load_scene_inputs
 

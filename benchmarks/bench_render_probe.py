@@ -27,15 +27,15 @@ import time
 import mitsuba as mi
 import numpy as np
 
-from svlight.render.camera_render import DEFAULT_AOV_SPP
-from svlight.render.cameras import sample_viewpoints
-from svlight.render.integrators import CAMERA_AOVS, integrator_dict
-from svlight.render.panorama import sunsky_panorama
-from svlight.render.probe_render import render_probe, render_probes
-from svlight.render.probe_sampling import sample_probes
-from svlight.render.scene_builder import build_scene
-from svlight.render.sensors import cubemap_sensor, pose_frame, pose_sensor
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.camera_render import DEFAULT_AOV_SPP
+from svlight.placement.viewpoints import sample_viewpoints
+from svlight.mitsuba.integrators import CAMERA_AOVS, integrator_dict
+from svlight.mitsuba.panorama import sunsky_panorama
+from svlight.mitsuba.probe_render import render_probe, render_probes
+from svlight.placement.probe_points import sample_probes
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.sensors import cubemap_sensor, pose_frame, pose_sensor
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.procedural import generate_house
 
 W, H, N = 640, 480, 64
@@ -77,7 +77,7 @@ def rss_child(which: str) -> None:
     if which == "probe":
         seconds, _ = timed(lambda: render_probe(scene, *probes[0], n=N, spp=1024, seed=1))
     else:
-        from svlight.render.camera_render import render_camera
+        from svlight.mitsuba.camera_render import render_camera
 
         seconds, _ = timed(lambda: render_camera(record, pose, width=W, height=H, spp=512, seed=1,
                                                  emission_scale=scale, environment=env))

@@ -77,8 +77,8 @@ def build(scene: Path, work: Path, args: argparse.Namespace) -> tuple[Path, str]
 
 
 def rows(root: Path, stage: str, ok_only: bool = True) -> list[dict[str, Any]]:
-    from svlight.data_manifests.query import current_table
-    from svlight.pipeline.store import Store
+    from svlight.storage.manifest_query import current_table
+    from svlight.storage.store import Store
 
     if not root.exists():
         return []
@@ -87,7 +87,7 @@ def rows(root: Path, stage: str, ok_only: bool = True) -> list[dict[str, Any]]:
 
 
 def load_record(root: Path, row: dict[str, Any]):
-    from svlight.pipeline.store import Store
+    from svlight.storage.store import Store
     from svlight.scenes.record import SceneRecord
 
     store, rel = Store(str(root)), Store.unit_array_rel("ingest", row["unit_key"])
@@ -98,7 +98,7 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     """svlight's render of the file's first sensor vs Mitsuba's own load of the file."""
     import mitsuba as mi
 
-    from svlight.render.camera_render import render_camera
+    from svlight.mitsuba.camera_render import render_camera
 
     if scene.suffix.lower() != ".xml" or not record.viewpoints:
         return None
@@ -144,7 +144,7 @@ def _box_filtered(mi, sensor):
 
 def textured_albedo(record) -> list[tuple[str, float]]:
     """Albedo AOV mean / area-sampled texture mean for planar textured shapes (head-on view)."""
-    from svlight.render.camera_render import render_camera
+    from svlight.mitsuba.camera_render import render_camera
 
     out = []
     for i, s in enumerate(record.shapes):
@@ -194,8 +194,8 @@ def _area_texture_mean(shape, texture, samples: int = 20000) -> np.ndarray:
 
 
 def emitters_into_open_space(scene_mi, record) -> tuple[int, int]:
-    from svlight.render.raycast import cast_rays
-    from svlight.scenes.walls import face_normals
+    from svlight.mitsuba.raycast import cast_rays
+    from svlight.scenes.procedural.walls import face_normals
 
     good = total = 0
     for s in record.shapes:
@@ -217,7 +217,7 @@ def emitters_into_open_space(scene_mi, record) -> tuple[int, int]:
 
 def placement(scene_mi, record, points: np.ndarray, inside_min: float = INSIDE_MIN) -> dict[str, int]:
     """Points with no upward-facing floor under them, outside the house, or within 5 cm of an emitter."""
-    from svlight.render.raycast import cast_rays
+    from svlight.mitsuba.raycast import cast_rays
 
     if len(points) == 0:
         return {"below_floor": 0, "outside": 0, "on_emitter": 0}
@@ -238,7 +238,7 @@ def placement(scene_mi, record, points: np.ndarray, inside_min: float = INSIDE_M
 
 def _floor_below(scene_mi, point: np.ndarray, max_crossings: int = 8) -> bool:
     """Whether a ray straight down meets an upward-facing surface (through walls it grazes)."""
-    from svlight.render.raycast import cast_rays
+    from svlight.mitsuba.raycast import cast_rays
 
     o = np.asarray(point, np.float64).copy()
     for _ in range(max_crossings):
@@ -260,7 +260,7 @@ def _sphere(count: int) -> np.ndarray:
 
 
 def measure(scene: Path, work: Path, args: argparse.Namespace) -> dict[str, Any]:
-    from svlight.render.scene_builder import build_scene
+    from svlight.mitsuba.scene_builder import build_scene
 
     root, outcome = build(scene, work, args)
     result: dict[str, Any] = {"scene": str(scene), "build": outcome}
@@ -322,7 +322,7 @@ def main() -> None:
                         help="cameras.min_room_area_m2 (a Cornell box's free floor is under 1 m2: give 0.2)")
     args = parser.parse_args()
 
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.variant import activate, choose_variant
 
     activate(choose_variant("auto"))
     for i, scene in enumerate(args.scenes):

@@ -25,9 +25,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from svlight.pipeline.config_schema import ThreedFrontConfig  # noqa: E402
-from svlight.render.camera_render import render_camera  # noqa: E402
-from svlight.render.light_normalisation import normalisation_factor, render_pilot, survey  # noqa: E402
-from svlight.render.variant import activate, choose_variant  # noqa: E402
+from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.lighting.normalisation import normalisation_factor, render_pilot, survey  # noqa: E402
+from svlight.mitsuba.variant import activate, choose_variant  # noqa: E402
 from svlight.scenes.threedfront import load_front_house  # noqa: E402
 
 

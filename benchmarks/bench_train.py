@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from train_fixtures import write_dataset  # noqa: E402  (the tests' dataset writer)
 
 from svlight.pipeline.config_schema import TrainConfig  # noqa: E402
-from svlight.train.loader import ProbeBatches, make_loader  # noqa: E402
+from svlight.train.batches import ProbeBatches, make_loader  # noqa: E402
 from svlight.train.loop import train  # noqa: E402
 
 

@@ -16,7 +16,7 @@ import json
 import time
 
 from svlight.pipeline.config import load_config, preset_config
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.report.house_stats import collect, summary, write_page
 
 

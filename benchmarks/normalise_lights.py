@@ -18,12 +18,12 @@ import time
 
 import numpy as np
 
-from svlight.render.camera_render import render_camera
-from svlight.render.cameras import sample_viewpoints
-from svlight.render.light_normalisation import normalisation_factor, render_pilot, survey
-from svlight.render.scene_builder import build_scene
-from svlight.render.tonemap import MIDDLE_GREY, exposure_stats
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.camera_render import render_camera
+from svlight.placement.viewpoints import sample_viewpoints
+from svlight.lighting.normalisation import normalisation_factor, render_pilot, survey
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.imaging.tonemap import MIDDLE_GREY, exposure_stats
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.pipeline.config_schema import ProceduralConfig
 from svlight.scenes.procedural import ProceduralParams, generate_house
 

@@ -23,8 +23,8 @@ from pathlib import Path
 import mitsuba as mi
 import numpy as np
 
-from svlight.render.camera_render import render_camera
-from svlight.render.variant import activate, choose_variant
+from svlight.mitsuba.camera_render import render_camera
+from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.mitsuba_xml import is_mitsuba_plugin, load_xml_house
 from svlight.scenes.mitsuba_xml.tree import read_tree, replace_unknown_bsdfs
 

@@ -27,10 +27,10 @@ from svlight.pipeline.cluster import KINDS as CLUSTER_KINDS
 from svlight.pipeline.cluster import ClusterError
 from svlight.pipeline.config_schema import Config
 from svlight.pipeline.dag import DagError
-from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault
+from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault, LockError
 from svlight.pipeline.faults import environment_fault
 from svlight.pipeline.runner import BuildError, BuildOptions, BuildReport, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.scenes.record import SceneError
 
 # Into a pipe or a file rich would wrap at 80 columns, splitting log lines and Markdown tables.
@@ -192,7 +192,7 @@ def _engine_errors(root: str):
     except KeyboardInterrupt as exc:
         _fail(f"interrupted ({exc or 'SIGINT'}) while working on {root}: re-run the same command to resume",
               EXIT_ENVIRONMENT)
-    except (BuildError, ConfigError, SceneError, DagError, ClusterError) as exc:
+    except (BuildError, LockError, ConfigError, SceneError, DagError, ClusterError) as exc:
         _fail(str(exc))
     except OSError as exc:
         fault = environment_fault(exc, root)
@@ -264,7 +264,7 @@ def status(root: str = typer.Argument(..., help="build root"),
            as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
            show_failures: bool = typer.Option(False, "--failures", help="list failed units")) -> None:
     """Per stage: units and items ok / rejected / failed / pending, stale units, and the current dataset."""
-    from svlight.data_manifests.query import build_status, dataset_status, failures, rejections
+    from svlight.storage.manifest_query import build_status, dataset_status, failures, rejections
 
     _need_root(root)
     store = Store(root)
@@ -379,9 +379,9 @@ def gc(root: str = typer.Argument(..., help="build root"),
 @app.command()
 def compact(root: str = typer.Argument(..., help="build root")) -> None:
     """Merge each stage's manifest part files into one Parquet file."""
-    from svlight.data_manifests.io import compact as run_compact
-    from svlight.data_manifests.io import stage_names_on_disk
-    from svlight.pipeline.lock import BuildLock
+    from svlight.storage.manifest_io import compact as run_compact
+    from svlight.storage.manifest_io import stage_names_on_disk
+    from svlight.storage.lock import BuildLock
 
     _need_root(root)
     store = Store(root)

@@ -139,7 +139,7 @@ def sun_sky(h: int = 32) -> Any:
     """A latlong sky of radiance 1 with a small bright sun that shines in through the window."""
     import numpy as np
 
-    from svlight.render.envmap import environment_emitter_dict
+    from svlight.mitsuba.envmap import environment_emitter_dict
 
     data = np.ones((h, 2 * h, 3), np.float32)
     row, col = int(h * 70 / 180), 2 * h // 4 + 1  # ~20° above the horizon, towards +X
@@ -176,7 +176,7 @@ def window_room(
     else:
         shapes["env"] = {"type": "envmap", "filename": env}
     if portals:
-        from svlight.render.portal_emitter import portal_environment
+        from svlight.mitsuba.portal_emitter import portal_environment
 
         shapes["env"] = portal_environment(shapes["env"], WINDOW_TRIANGLES, far=10.0)
     if pane:

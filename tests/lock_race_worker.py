@@ -10,8 +10,8 @@ import sys
 import time
 
 from svlight.pipeline.errors import LockError
-from svlight.pipeline.lock import BuildLock
-from svlight.pipeline.store import Store
+from svlight.storage.lock import BuildLock
+from svlight.storage.store import Store
 
 
 def main(root: str, marker: str, rounds: int, start_at: float) -> None:

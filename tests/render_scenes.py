@@ -68,15 +68,15 @@ def lit_room(light_radiance: float = 15.0, *, size=(5.0, 2.7, 4.0)) -> SceneReco
 
 def use_render_variant() -> str:
     """Activate the variant the rendering tests run on (llvm here, scalar if LLVM is broken)."""
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.variant import activate, choose_variant
 
     return activate(choose_variant("auto"))
 
 
 def tilted_frame(yaw_deg: float = 35.0, pitch_deg: float = -20.0) -> np.ndarray:
     """A non-trivial camera frame (columns x right, y up, z backward) from yaw and pitch."""
-    from svlight.render.cameras import view_direction
-    from svlight.render.sensors import camera_frame
+    from svlight.placement.viewpoints import view_direction
+    from svlight.mitsuba.sensors import camera_frame
 
     return camera_frame(np.zeros(3), view_direction(yaw_deg, pitch_deg), (0.0, 1.0, 0.0))
 

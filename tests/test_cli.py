@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from pipeline_helpers import build, numbers_config, run_cli
 from svlight.cli import app
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 
 

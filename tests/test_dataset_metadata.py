@@ -10,7 +10,7 @@ import numpy as np
 from svlight.dataset.layout import DIMS, IMAGES_SCHEMA, PROBES_SCHEMA
 from svlight.dataset.metadata import array_attrs, face_table, field_dictionary
 from svlight.geometry.cubemap import texel_directions
-from svlight.render.sensors import camera_frame, pixel_directions
+from svlight.mitsuba.sensors import camera_frame, pixel_directions
 from svlight.schemas.split import HOUSE_INDEX_SCHEMA
 from svlight.stages.split import camera_to_world, intrinsics
 

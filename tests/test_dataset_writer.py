@@ -9,8 +9,8 @@ import zarr
 from svlight.dataset.layout import DIMS, PROBE_ARRAYS, PROBE_CUBE_ARRAYS
 from svlight.dataset.reader import Dataset
 from svlight.dataset.writer import SplitWriter
-from svlight.pipeline.keys import KEY_LENGTH, array_checksum
-from svlight.pipeline.store import Store
+from svlight.storage.keys import KEY_LENGTH, array_checksum
+from svlight.storage.store import Store
 
 
 def _fill(writer: SplitWriter, rng: np.random.Generator) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from svlight.evaluate.real import load_real_folder, read_probe, strip_to_cubemap, write_real_scene
-from svlight.evaluate.relight import relight_envmap, relight_sh, sphere_normals
+from svlight.sh.relight import relight_envmap, relight_sh, sphere_normals
 from svlight.evaluate.run import evaluate
 from svlight.geometry.cubemap import latlong_directions, texel_directions, texel_solid_angles
 from svlight.pipeline.config_schema import EvaluateConfig

@@ -12,10 +12,10 @@ import pytest
 
 from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml, quiet_console,
                               require_scene_sources, run_cli, stage_report, submitted)
-from svlight.data_manifests.io import read_stage
+from svlight.storage.manifest_io import read_stage
 from svlight.pipeline.config import load_config
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 
 N_WORKERS = 2

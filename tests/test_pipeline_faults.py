@@ -18,11 +18,11 @@ import pytest
 
 from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml,
                               require_scene_sources, run_cli, session_processes)
-from svlight.data_manifests.io import read_stage, stage_names_on_disk
+from svlight.storage.manifest_io import read_stage, stage_names_on_disk
 from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault, LockError
 from svlight.pipeline.gc import gc
-from svlight.pipeline.lock import BuildLock
-from svlight.pipeline.store import LOCK_FILE, Store
+from svlight.storage.lock import BuildLock
+from svlight.storage.store import LOCK_FILE, Store
 from svlight.pipeline.verify import verify
 
 pytestmark = pytest.mark.filterwarnings("ignore:fs .* was not created with `asynchronous=True`")
@@ -241,7 +241,7 @@ def test_sigterm_stops_the_build_with_one_error_line(tmp_path: Path) -> None:
 
 
 def test_temp_and_empty_plan_files_are_not_stages(tmp_path: Path) -> None:
-    from svlight.data_manifests.query import build_status, stage_order
+    from svlight.storage.manifest_query import build_status, stage_order
 
     assert build(numbers_config(2), tmp_path).exit_code == 0
     (tmp_path / "plans" / ".tmp-0123-total.parquet").write_bytes(b"PAR1")  # half-written

@@ -8,10 +8,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from pipeline_helpers import FILE_REGISTRY, build, numbers_config, run_cli, submitted
-from svlight.data_manifests.io import compact, part_rel, read_stage
-from svlight.data_manifests.query import plan_keys, stage_status
+from svlight.storage.manifest_io import compact, part_rel, read_stage
+from svlight.storage.manifest_query import plan_keys, stage_status
 from svlight.pipeline.gc import gc
-from svlight.pipeline.store import TMP_MARK, Store
+from svlight.storage.store import TMP_MARK, Store
 from svlight.pipeline.verify import verify
 
 ORPHAN_ZARR = "arrays/squares/ab/ab" + "0" * 30 + ".zarr"

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from pipeline_helpers import require_scene_sources, run_cli
-from svlight.data_manifests.query import current_table
-from svlight.pipeline.store import Store
+from svlight.storage.manifest_query import current_table
+from svlight.storage.store import Store
 
 # house id -> the file its failure must name
 BROKEN = {"corrupt_house": "corrupt_house.glb", "missing_house": "missing_house.glb", "nan_house": "nan_house"}

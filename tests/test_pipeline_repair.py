@@ -10,11 +10,11 @@ from pathlib import Path
 import pytest
 
 from pipeline_helpers import FILE_REGISTRY, build, numbers_config, quiet_console, run_cli, submitted
-from svlight.data_manifests.io import compact, part_rel, read_stage
-from svlight.data_manifests.query import build_status
+from svlight.storage.manifest_io import compact, part_rel, read_stage
+from svlight.storage.manifest_query import build_status
 from svlight.pipeline.repair import QUARANTINE, repair
 from svlight.pipeline.runner import BuildOptions
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 from svlight.pipeline.testing import REGISTRY
 

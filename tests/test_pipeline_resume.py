@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from pipeline_helpers import procedural_toml, require_scene_sources, run_cli, session_processes
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 
 N_HOUSES = 8

@@ -16,10 +16,10 @@ import pytest
 
 from pipeline_helpers import (SQUARES_V2_REGISTRY, build, numbers_config, quiet_console, stage_report,
                               submitted)
-from svlight.data_manifests.io import read_plan, read_stage
-from svlight.data_manifests.query import current_table, stage_status
+from svlight.storage.manifest_io import read_plan, read_stage
+from svlight.storage.manifest_query import current_table, stage_status
 from svlight.pipeline.errors import LockError
-from svlight.pipeline.store import LOCK_FILE, Store
+from svlight.storage.store import LOCK_FILE, Store
 from svlight.pipeline.verify import verify
 
 pytestmark = pytest.mark.filterwarnings("ignore:fs .* was not created with `asynchronous=True`")

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from pipeline_helpers import FILE_REGISTRY, build, numbers_config, run_cli
-from svlight.data_manifests.io import compact, read_stage
-from svlight.pipeline.store import TMP_MARK, Store
+from svlight.storage.manifest_io import compact, read_stage
+from svlight.storage.store import TMP_MARK, Store
 from svlight.pipeline.verify import verify
 
 ORPHAN_ZARR = "arrays/squares/ab/ab" + "0" * 30 + ".zarr"

@@ -19,8 +19,8 @@ from matplotlib.figure import Figure
 from typer.testing import CliRunner
 
 from svlight.cli import app
-from svlight.data_manifests.query import build_status, current_table, dataset_dir, rejections
-from svlight.pipeline.store import Store
+from svlight.storage.manifest_query import build_status, current_table, dataset_dir, rejections
+from svlight.storage.store import Store
 from svlight.report import ReportError, write_probe_preview, write_report
 from svlight.report.build_report import sample_images
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, draw_image
@@ -308,8 +308,8 @@ def test_gbuffer_targets_are_the_datasets(smoke_root):
 
 def test_rejected_view_pictures_match_the_figures_the_cameras_stage_recorded(smoke_root):
     """Each ray-cast picture of a rejected view sees what the stage judged: its hit and single-surface shares."""
-    from svlight.render.scene_builder import build_scene
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.scene_builder import build_scene
+    from svlight.mitsuba.variant import activate, choose_variant
     from svlight.report.build_report import ingest_record
     from svlight.report.galleries import view_hits
 

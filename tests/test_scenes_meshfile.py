@@ -11,7 +11,7 @@ import trimesh
 from svlight.scenes.meshfile import load_mesh_house, read_sidecar, write_mesh_house
 from svlight.scenes.procedural import ProceduralParams, generate_house
 from svlight.scenes.record import SceneError, SceneRecord, Shape, Viewpoint
-from svlight.scenes.walls import box_mesh, face_normals
+from svlight.scenes.procedural.walls import box_mesh, face_normals
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 
 from mesh_fixtures import D, FLOOR_TEXTURE, H, W, srgb_mean, write_centimetre_room, write_obj_room
 from svlight.scenes.meshfile import load_mesh_house
-from svlight.scenes.meshfile.materials import roughness_from_phong
+from svlight.scenes.meshfile.source_materials import roughness_from_phong
 from svlight.scenes.meshfile.mtl import map_file_name
 from svlight.scenes.record import SceneError, SceneRecord
 from svlight.scenes.validate import validate_record

@@ -12,8 +12,8 @@ mi = pytest.importorskip("mitsuba")
 from mesh_fixtures import FLOOR_TEXTURE, H, srgb_mean, write_glb_room, write_obj_room  # noqa: E402
 from render_scenes import use_render_variant  # noqa: E402
 
-from svlight.render.camera_render import render_camera  # noqa: E402
-from svlight.render.variant import is_jit_variant  # noqa: E402
+from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
 from svlight.scenes.meshfile import load_mesh_house  # noqa: E402
 
 

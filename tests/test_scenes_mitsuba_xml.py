@@ -12,7 +12,7 @@ mi = pytest.importorskip("mitsuba")
 from svlight.scenes.mitsuba_xml import load_xml_house  # noqa: E402
 from svlight.scenes.record import SceneError  # noqa: E402
 from svlight.scenes.validate import validate_record  # noqa: E402
-from svlight.scenes.walls import face_normals, mesh_area  # noqa: E402
+from svlight.scenes.procedural.walls import face_normals, mesh_area  # noqa: E402
 
 TABLE_VERTS = np.array([[0, 0, 0], [0.6, 0, 0], [0.6, 0, 0.4], [0, 0, 0.4]], np.float64)
 

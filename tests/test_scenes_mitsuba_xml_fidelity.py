@@ -19,12 +19,12 @@ from render_scenes import use_render_variant  # noqa: E402
 from xml_scenes import (CAMERA, FOV_DEG, HEIGHT, MIRRORED_EMITTERS, ROOM_HALF, ROOM_HEIGHT, WIDTH,  # noqa: E402
                         texture_pixels, write_room)
 
-from svlight.render.camera_render import render_camera  # noqa: E402
-from svlight.render.variant import is_jit_variant  # noqa: E402
+from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
 from svlight.scenes.mitsuba_xml import load_xml_house  # noqa: E402
 from svlight.scenes.record import Texture  # noqa: E402
 from svlight.scenes.validate import validate_record  # noqa: E402
-from svlight.scenes.walls import face_normals  # noqa: E402
+from svlight.scenes.procedural.walls import face_normals  # noqa: E402
 
 SPP = 128
 

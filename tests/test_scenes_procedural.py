@@ -1,6 +1,6 @@
 """Procedural houses of the boxes style: determinism, closed rooms, openings, furniture, lights.
 
-The homes style is tested in test_scenes_homes.py."""
+The homes style is tested in test_scenes_procedural_homes.py."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 from svlight.scenes.procedural import ProceduralParams, generate_house
 from svlight.scenes.record import LABELS, SceneRecord
 from svlight.scenes.validate import validate_record
-from svlight.scenes.walls import face_normals
+from svlight.scenes.procedural.walls import face_normals
 
 SEEDS = range(12)
 BOXES = ProceduralParams(style="boxes", furniture_per_room=(1, 4))

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, srgb_to_linear
 
 

@@ -230,8 +230,8 @@ def test_the_record_renders_straight_from_the_loader(record: SceneRecord) -> Non
     """Its white-tinted 8-bit textures come from PIL read-only: the scene builder must still take them."""
     pytest.importorskip("mitsuba")
     from render_scenes import use_render_variant
-    from svlight.render.camera_render import render_camera
-    from svlight.render.variant import is_jit_variant
+    from svlight.mitsuba.camera_render import render_camera
+    from svlight.mitsuba.variant import is_jit_variant
 
     use_render_variant()
     if not is_jit_variant():

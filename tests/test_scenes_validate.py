@@ -13,7 +13,7 @@ from svlight.scenes.procedural import ProceduralParams
 from svlight.scenes.record import SceneError, SceneRecord, Shape
 from svlight.scenes.sources import list_houses, load_house
 from svlight.scenes.validate import validate_record
-from svlight.scenes.walls import box_mesh, rectangle
+from svlight.scenes.procedural.walls import box_mesh, rectangle
 
 
 def _room(scale: float = 1.0, light: bool = True) -> list[Shape]:

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from svlight.cli import smoke_config
-from svlight.data_manifests.query import current_table, rejections
+from svlight.storage.manifest_query import current_table, rejections
 from svlight.dataset.reader import open_dataset
 from svlight.pipeline.config import config_from_dict, config_to_dict
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 
 STAGES = ("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes",

@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 
 from svlight.cli import smoke_config
-from svlight.data_manifests.query import current_table
+from svlight.storage.manifest_query import current_table
 from svlight.pipeline.config import config_from_dict, config_to_dict
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 
 DATA = Path(__file__).parent / "data"
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from mesh_fixtures import write_obj_room
 from pipeline_helpers import run_cli
-from svlight.data_manifests.query import current_table
-from svlight.pipeline.store import Store
+from svlight.storage.manifest_query import current_table
+from svlight.storage.store import Store
 
 
 def _config(tmp: Path, folder: Path) -> Path:

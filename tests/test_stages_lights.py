@@ -10,10 +10,10 @@ import pytest
 from test_stages_cameras import foreign_house
 
 from svlight.cli import smoke_config
-from svlight.data_manifests.query import current_table
+from svlight.storage.manifest_query import current_table
 from svlight.pipeline.config import config_from_dict, config_to_dict
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 
 
 def _lights_rows(root: Path, **sections) -> list[dict]:
@@ -107,7 +107,7 @@ def test_an_xml_sky_is_replaced_through_its_skylight(tmp_path: Path) -> None:
 
 
 def test_an_xml_scene_with_its_own_sky_lands_near_the_target(tmp_path: Path) -> None:
-    from svlight.render.tonemap import MIDDLE_GREY
+    from svlight.imaging.tonemap import MIDDLE_GREY
 
     store = _xml_build(tmp_path / "k", skylit_xml(tmp_path / "skylit.xml"), "keep", "render_camera")
     (row,) = current_table(store, "lights").to_pylist()

@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from svlight.cli import app
-from svlight.data_manifests.query import current_table
+from svlight.storage.manifest_query import current_table
 from svlight.dataset.reader import open_dataset
 from svlight.dataset.split_rule import assign_splits
 from svlight.export.cross import cross_to_cube
@@ -22,7 +22,7 @@ from svlight.export.cube import strip_to_cube
 from svlight.export.exr import read_exr
 from svlight.pipeline.config import preset_config
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 
 
 @pytest.fixture(scope="module")

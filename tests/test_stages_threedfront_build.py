@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from threedfront_fixtures import house_json, write_front_dataset
-from svlight.data_manifests.query import current_table
+from svlight.storage.manifest_query import current_table
 from svlight.pipeline.config import preset_config
 from svlight.pipeline.runner import BuildOptions, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 
 
 def test_fixture_houses_build_end_to_end_and_a_broken_jid_fails_alone(tmp_path: Path) -> None:

@@ -13,7 +13,7 @@ from svlight.train.augment import Augmentation
 from svlight.train.checkpoint import last_checkpoint
 from svlight.train.image_io import write_exr
 from svlight.train.inference import load_model
-from svlight.train.loader import collate
+from svlight.train.batches import collate
 from svlight.train.predict import predict
 from svlight.train.samples import build_sample
 

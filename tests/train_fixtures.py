@@ -17,7 +17,7 @@ import pyarrow.parquet as pq
 
 from svlight.dataset.layout import IMAGES_SCHEMA, PROBES_SCHEMA
 from svlight.dataset.writer import SplitWriter
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.sh.basis import degrees
 from svlight.train.checkpoint import TrainState, last_checkpoint, save_checkpoint
 from svlight.train.image_io import write_exr

@@ -23,7 +23,7 @@ import pyarrow.parquet as pq
 import zarr
 
 from svlight.dataset.layout import PROBE_ARRAYS, PROBE_CUBE_ARRAYS
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 
 
 class Dataset:
@@ -92,7 +92,7 @@ def open_dataset(path: str) -> Dataset:
     store = Store(path)
     if store.exists("card.json"):
         return Dataset(store, "")
-    from svlight.data_manifests.query import dataset_dir
+    from svlight.storage.manifest_query import dataset_dir
 
     rel = dataset_dir(store)
     if rel is None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from svlight.render.tonemap import luminance
+from svlight.imaging.tonemap import luminance
 
 # The network's local patch is 150x150 pixels of its 341x256 input image.
 PATCH_FRACTION = (150.0 / 341.0, 150.0 / 256.0)  # of the image width, height

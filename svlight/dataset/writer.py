@@ -11,8 +11,8 @@ import zarr
 from svlight.dataset.layout import (CUBES_PER_SHARD, DIMS, IMAGES_PER_SHARD, PROBE_ARRAYS, PROBE_CUBE_ARRAYS,
                                     PROBES_PER_SHARD, SH_COEFFS, SH_COORDS)
 from svlight.sh.basis import degree_of, order_of
-from svlight.pipeline.keys import KEY_LENGTH
-from svlight.pipeline.store import Store
+from svlight.storage.keys import KEY_LENGTH
+from svlight.storage.store import Store
 
 
 class SplitWriter:

@@ -15,7 +15,7 @@ import torch
 
 from svlight.dataset.reader import Dataset
 from svlight.train.inference import predict_batches
-from svlight.train.loader import AugmentRanges, ProbeBatches
+from svlight.train.batches import AugmentRanges, ProbeBatches
 
 
 def global_estimate(true_sh: np.ndarray, image_ids: Sequence) -> np.ndarray:

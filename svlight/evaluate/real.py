@@ -40,14 +40,14 @@ import numpy as np
 import torch
 
 from svlight.evaluate.baselines import global_estimate
-from svlight.evaluate.relight import NormalMap, relight_envmap
+from svlight.sh.relight import NormalMap, relight_envmap
 from svlight.evaluate.scoring import TrueRenderer
 from svlight.geometry.cubemap import latlong_directions, latlong_solid_angles, texel_directions, texel_solid_angles
 from svlight.sh.projection import project_cubemap, project_latlong
 from svlight.train.image_io import IMAGE_SUFFIXES, read_image, write_exr
 from svlight.train.augment import Augmentation
 from svlight.train.inference import predict_batches
-from svlight.train.loader import collate
+from svlight.train.batches import collate
 from svlight.train.samples import build_sample, resize_image
 
 PROBES_FILE = "probes.json"

@@ -23,7 +23,7 @@ from svlight.dataset.reader import open_dataset
 from svlight.evaluate.baselines import dataset_mean_sh, global_estimate, model_estimate
 from svlight.evaluate.plots import degree_error_bars, relit_grid
 from svlight.evaluate.real import envmap_renderer, load_real_folder, real_estimates
-from svlight.evaluate.relight import OBJECT_NAMES, object_normals, relight_sh, to_image
+from svlight.sh.relight import OBJECT_NAMES, object_normals, relight_sh, to_image
 from svlight.evaluate.report import results_markdown
 from svlight.evaluate.scoring import SH_METRICS, relight_metric_names, score_probes, summarize_groups
 from svlight.train.inference import checkpoint_path, load_model

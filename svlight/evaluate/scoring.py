@@ -12,7 +12,7 @@ from collections.abc import Callable
 import numpy as np
 
 from svlight.evaluate.metrics import degree1_angle_deg, rmse, sh_mae_by_degree, si_rmse, summarize
-from svlight.evaluate.relight import NormalMap, relight_sh
+from svlight.sh.relight import NormalMap, relight_sh
 
 CHUNK = 128  # probes relit at once: bounds the [chunk, pixels, 3] renders in memory
 SH_METRICS = ("sh_mae_0", "sh_mae_1", "sh_mae_2-5", "angle_deg")

@@ -69,7 +69,7 @@ def latlong_directions(height: int, width: int) -> np.ndarray:
     """Unit directions through latlong pixel centres, float64 ``[H, W, 3]``, +Y up.
 
     The azimuth follows Mitsuba 3's ``envmap`` in its local frame. Mitsuba pins its first
-    and last rows to the poles, so ``svlight.render.envmap.mitsuba_rows`` re-grids a
+    and last rows to the poles, so ``svlight.mitsuba.envmap.mitsuba_rows`` re-grids a
     pixel-centred panorama before loading it. Row 0 is nearest the zenith (+Y); with
     θ = π (v + 0.5)/H and φ = 2π (u + 0.5)/W the direction is
     (sin θ sin φ, cos θ, −sin θ cos φ): column 0 looks along −Z, W/4 along +X.

@@ -17,14 +17,14 @@ from typing import Any
 
 import pyarrow as pa
 
-from svlight.data_manifests.io import write_part
+from svlight.storage.manifest_io import write_part
 from svlight.pipeline.config import config_from_dict
 from svlight.pipeline.faults import environment_fault
-from svlight.pipeline.keys import canonical_json, sha256_hex
+from svlight.storage.keys import canonical_json, sha256_hex
 from svlight.pipeline.registry import load_stages
 from svlight.pipeline.stage import Stage, UnitContext, UnitSpec
 from svlight.pipeline.status import Rejected, Status
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.schemas.manifest import NO_DIGEST, manifest_schema
 
 

@@ -8,11 +8,11 @@ from dataclasses import dataclass, field
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from svlight.data_manifests.io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
+from svlight.storage.manifest_io import (COMPACTED_PREFIX, PART_PREFIX, read_stage, stage_names_on_disk,
                                        table_to_bytes)
-from svlight.data_manifests.query import plan_keys, rows_of_units
-from svlight.pipeline.lock import BuildLock
-from svlight.pipeline.store import Store
+from svlight.storage.manifest_query import plan_keys, rows_of_units
+from svlight.storage.lock import BuildLock
+from svlight.storage.store import Store
 from svlight.pipeline.verify import output_dirs, unit_dirs
 
 

@@ -19,12 +19,12 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 from rich.console import Console
 
-from svlight.data_manifests.io import COMPACTED_PREFIX, PART_PREFIX, manifest_dir, table_to_bytes
-from svlight.data_manifests.query import rows_of_units, snapshot
+from svlight.storage.manifest_io import COMPACTED_PREFIX, PART_PREFIX, manifest_dir, table_to_bytes
+from svlight.storage.manifest_query import rows_of_units, snapshot
 from svlight.pipeline.config import config_from_dict
-from svlight.pipeline.lock import BuildLock
+from svlight.storage.lock import BuildLock
 from svlight.pipeline.runner import BuildOptions, BuildReport, run_build
-from svlight.pipeline.store import Store
+from svlight.storage.store import Store
 from svlight.pipeline.verify import VerifyReport, verify
 
 QUARANTINE = "quarantine"

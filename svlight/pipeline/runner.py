@@ -17,22 +17,22 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rich.console import Console
 
-from svlight.data_manifests.io import PART_PREFIX, compact, read_stage, statuses_of, write_plan
-from svlight.data_manifests.query import rows_of_units
+from svlight.storage.manifest_io import PART_PREFIX, compact, read_stage, statuses_of, write_plan
+from svlight.storage.manifest_query import rows_of_units
 from svlight.pipeline.cluster import open_executor, resolve_choice
 from svlight.pipeline.config import config_to_dict, keyed_slice
 from svlight.pipeline.config_schema import Config
 from svlight.pipeline.dag import StageGraph
 from svlight.pipeline.execute import UnitOutcome, UnitTask
-from svlight.pipeline.keys import unit_key
+from svlight.storage.keys import unit_key
 from svlight.pipeline.progress import StageProgress
 from svlight.pipeline.registry import DEFAULT_REGISTRY, load_stages
 from svlight.pipeline.stage import PlanContext, Stage, UnitSpec
 from svlight.pipeline.status import Status
 from svlight.pipeline.errors import BuildError, EnvironmentFault
 from svlight.pipeline.faults import environment_fault
-from svlight.pipeline.lock import BuildLock
-from svlight.pipeline.store import CONFIG_SNAPSHOT, TMP_MARK, Store
+from svlight.storage.lock import BuildLock
+from svlight.storage.store import CONFIG_SNAPSHOT, TMP_MARK, Store
 from svlight.pipeline.verify import output_dirs
 
 

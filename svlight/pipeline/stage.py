@@ -19,8 +19,8 @@ import numpy as np
 import pyarrow as pa
 
 from svlight.pipeline.config_schema import Config
-from svlight.pipeline.keys import KEY_LENGTH, rng_for_key, seed_for_key, sha256_hex
-from svlight.pipeline.store import Store
+from svlight.storage.keys import KEY_LENGTH, rng_for_key, seed_for_key, sha256_hex
+from svlight.storage.store import Store
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import pyarrow as pa
 
-from svlight.data_manifests.io import read_stage, stage_names_on_disk
-from svlight.data_manifests.query import plan_keys, rows_of_units
-from svlight.pipeline.keys import KEY_LENGTH, array_checksum, sha256_hex
-from svlight.pipeline.store import Store
+from svlight.storage.manifest_io import read_stage, stage_names_on_disk
+from svlight.storage.manifest_query import plan_keys, rows_of_units
+from svlight.storage.keys import KEY_LENGTH, array_checksum, sha256_hex
+from svlight.storage.store import Store
 
 UNREADABLE = "unreadable"
 MISSING = "missing"

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from svlight.data_manifests.query import build_status, current_table, failures, rejections, snapshot
-from svlight.pipeline.store import Store
-from svlight.render.tonemap import median_exposure
+from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot
+from svlight.storage.store import Store
+from svlight.imaging.tonemap import median_exposure
 from svlight.report import histograms
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, image_sheet, panorama_sheet, probe_sheet
 from svlight.report.galleries import GalleryItem, gallery_sheet, probe_picture, view_hits, view_picture
@@ -370,8 +370,8 @@ def _rejected_views_section(store: Store, out_dir: str) -> Section:
     items: list[GalleryItem] = []
     warnings: list[str] = []
     try:
-        from svlight.render.scene_builder import build_scene
-        from svlight.render.variant import activate, choose_variant
+        from svlight.mitsuba.scene_builder import build_scene
+        from svlight.mitsuba.variant import activate, choose_variant
 
         activate(choose_variant(str(_config_value(store, "render", "variant") or "auto")), 0)
         scenes: dict[str, Any] = {}

@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from svlight.report.cubemap_layout import cubemap_to_cross, face_label_positions
-from svlight.render.tonemap import median_exposure, tonemap
+from svlight.imaging.tonemap import median_exposure, tonemap
 from svlight.sh.basis import lmax_of
 from svlight.sh.reconstruct import reconstruct_cubemap
 

@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
-from svlight.render.tonemap import tonemap
+from svlight.imaging.tonemap import tonemap
 
 DPI = 80
 COLUMNS = 4
@@ -50,8 +50,8 @@ class ViewHits:
 
 def view_hits(scene: Any, pose: dict[str, Any], width: int, height: int) -> ViewHits:
     """Cast one exact ray through every pixel centre of a ``width`` x ``height`` view of ``pose``."""
-    from svlight.render.raycast import cast_rays
-    from svlight.render.sensors import pixel_directions, pose_frame
+    from svlight.mitsuba.raycast import cast_rays
+    from svlight.mitsuba.sensors import pixel_directions, pose_frame
 
     v, u = np.meshgrid(np.arange(height) + 0.5, np.arange(width) + 0.5, indexing="ij")
     dirs = pixel_directions(pose_frame(pose), float(pose["fov_deg"]), width, height, u.ravel(), v.ravel())

@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from svlight.dataset.targets import patch_bounds, patch_targets
-from svlight.render.tonemap import median_exposure, tonemap
+from svlight.imaging.tonemap import median_exposure, tonemap
 
 DPI = 80
 QUADRANT_COLOURS = ("#e6194b", "#3cb44b", "#4363d8", "#f58231")  # as the contact sheets

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from svlight.data_manifests.query import reason_category  # noqa: F401  (re-exported for the report)
+from svlight.storage.manifest_query import reason_category  # noqa: F401  (re-exported for the report)
 
 DPI = 80
 KEPT, DROPPED = "#3cb44b", "#e6194b"

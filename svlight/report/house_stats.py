@@ -80,8 +80,8 @@ def _reason_kind(reason: str) -> str:
 
 def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, height: int,
            luminance: tuple[int, int] | None) -> dict[str, Any]:
-    from svlight.render.cameras import house_rooms, objects_in_room, sample_viewpoints, scene_objects
-    from svlight.render.scene_builder import build_scene
+    from svlight.placement.viewpoints import house_rooms, objects_in_room, sample_viewpoints, scene_objects
+    from svlight.mitsuba.scene_builder import build_scene
 
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
@@ -110,8 +110,8 @@ def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, 
                 break
     lum = None
     if luminance is not None and poses:
-        from svlight.render.camera_render import render_camera
-        from svlight.render.tonemap import exposure_stats
+        from svlight.mitsuba.camera_render import render_camera
+        from svlight.imaging.tonemap import exposure_stats
 
         w, spp = luminance
         scale = np.where([s.is_emitter for s in record.shapes], E_MID, 1.0)
@@ -264,8 +264,8 @@ def write_page(stats: Sequence[dict[str, Any]], out_dir: str, title: str = "Hous
 
 def build_stats(store: Any) -> list[dict[str, Any]]:
     """House statistics of a build root from what it made: ingest records, cameras rows, image medians."""
-    from svlight.data_manifests.query import current_table
-    from svlight.pipeline.store import Store
+    from svlight.storage.manifest_query import current_table
+    from svlight.storage.store import Store
 
     ingest = current_table(store, "ingest")
     if ingest is None:

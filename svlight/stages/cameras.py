@@ -29,11 +29,11 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.cameras import house_rooms, objects_in_room, sample_viewpoints, scene_objects
-    from svlight.render.floor import scaled_floor_rules
-    from svlight.render.scene_builder import build_scene
-    from svlight.render.source_views import source_view_check
-    from svlight.render.variant import activate, choose_variant
+    from svlight.placement.viewpoints import house_rooms, objects_in_room, sample_viewpoints, scene_objects
+    from svlight.placement.floor import scaled_floor_rules
+    from svlight.mitsuba.scene_builder import build_scene
+    from svlight.placement.source_views import source_view_check
+    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg, rcfg = ctx.config.cameras, ctx.config.camera_render
     record = load_record(ctx, ctx.params["ingest_key"])
@@ -73,7 +73,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
             if kept == cfg.per_room:
                 break
     # A source's own cameras are added to the sampled views when they stand inside the house over its
-    # floor and look into it (svlight.render.source_views); others are rejected with the reason.
+    # floor and look into it (svlight.placement.source_views); others are rejected with the reason.
     for i, v in enumerate(record.viewpoints):
         pose = {"origin": v.origin, "target": v.target, "up": v.up, "fov_deg": v.fov_deg}
         reason, figures = source_view_check(scene, pose, rules, width=rcfg.width, height=rcfg.height,

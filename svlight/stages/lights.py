@@ -28,7 +28,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.lights import erroneous_emitters, rescale_emitters
+    from svlight.lighting.emitter_scales import erroneous_emitters, rescale_emitters
 
     cfg = ctx.config.lights
     record = load_record(ctx, ctx.params["ingest_key"])
@@ -82,7 +82,7 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
     When the sky is a pool panorama, ``"panorama"`` holds ``(id, key, rotation)``, drawn from ``ctx.rng``
     (the e draws come first, so they stay what they were without normalisation).
     """
-    from svlight.render.light_normalisation import (
+    from svlight.lighting.normalisation import (
         Pilot, choose_sky, describe, normalisation_factor, pool_environment, render_pilot, survey)
 
     cfg = ctx.config.lights
@@ -100,7 +100,7 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
         if sky == "pool":
             out["panorama"] = draw_panorama()
         return out
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.variant import activate, choose_variant
 
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
     # Its own generator: the e draws of ctx.rng stay what they were without normalisation.
@@ -136,7 +136,7 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
 
 def _floor_rules(ctx: UnitContext, record: SceneRecord):
     """The cameras stage's floor rules, scaled to this scene, so the pilot looks from where cameras will."""
-    from svlight.render.floor import scaled_floor_rules
+    from svlight.placement.floor import scaled_floor_rules
 
     c = ctx.config.cameras
     return scaled_floor_rules(record.bbox(), min_headroom=c.min_headroom_m, min_wall_distance=c.min_wall_distance,

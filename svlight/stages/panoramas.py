@@ -55,9 +55,9 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.panorama import read_hdr, resample_latlong, sunsky_panorama
-    from svlight.render.preview import png_bytes
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.panorama import read_hdr, resample_latlong, sunsky_panorama
+    from svlight.imaging.preview import png_bytes
+    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.panoramas
     activate(choose_variant(ctx.config.render.variant), ctx.threads)

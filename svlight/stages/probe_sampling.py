@@ -30,7 +30,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 def image_reason(rgb: np.ndarray, max_black: float, max_clipped: float) -> str | None:
     """Why a camera image is unusable (black or blown out at exposure 1), or None."""
-    from svlight.render.tonemap import exposure_stats
+    from svlight.imaging.tonemap import exposure_stats
 
     stats = exposure_stats(np.asarray(rgb, np.float32))
     if stats["black_fraction"] > max_black:
@@ -56,10 +56,10 @@ def _rows(ctx: UnitContext, samples: list[Any]) -> list[dict[str, Any]]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.floor import scaled_floor_rules
-    from svlight.render.probe_sampling import PlacementChecks, ProbeSample, sample_probes
-    from svlight.render.scene_builder import build_scene
-    from svlight.render.variant import activate, choose_variant
+    from svlight.placement.floor import scaled_floor_rules
+    from svlight.placement.probe_points import PlacementChecks, ProbeSample, sample_probes
+    from svlight.mitsuba.scene_builder import build_scene
+    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg, fcfg, ccfg = ctx.config.probe_sampling, ctx.config.filter, ctx.config.cameras
     keys = ctx.params["keys"]

@@ -8,7 +8,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
-from svlight.render.tonemap import luminance
+from svlight.imaging.tonemap import luminance
 from svlight.schemas.render import RENDER_CAMERA_FIELDS
 from svlight.stages.scene_inputs import load_scene_inputs, pose_of
 
@@ -37,9 +37,9 @@ def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.camera_render import render_camera
-    from svlight.render.denoise import denoise, device_for_variant
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.camera_render import render_camera
+    from svlight.mitsuba.denoise import denoise, device_for_variant
+    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.camera_render
     variant = activate(choose_variant(ctx.config.render.variant), ctx.threads)

@@ -34,10 +34,10 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.render.probe_render import render_probes, render_probes_adaptive
-    from svlight.render.sensors import pose_frame
-    from svlight.render.sh_convergence import StopRule
-    from svlight.render.variant import activate, choose_variant
+    from svlight.mitsuba.probe_render import render_probes, render_probes_adaptive
+    from svlight.mitsuba.sensors import pose_frame
+    from svlight.sh.convergence import StopRule
+    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.probes
     activate(choose_variant(ctx.config.render.variant), ctx.threads)

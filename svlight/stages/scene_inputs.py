@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from svlight.pipeline.stage import UnitContext
-from svlight.render.lights import scaled_environment
+from svlight.lighting.emitter_scales import scaled_environment
 from svlight.scenes.record import SceneRecord
 
 

@@ -30,7 +30,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from svlight.train.checkpoint import TrainState, last_checkpoint, load_checkpoint, save_checkpoint
 from svlight.train.image_io import list_images
 from svlight.train.inference import INPUT_KEYS
-from svlight.train.loader import AugmentRanges, ProbeBatches, make_loader
+from svlight.train.batches import AugmentRanges, ProbeBatches, make_loader
 from svlight.train.losses import DA_EPOCHS, total_loss
 from svlight.train.metrics_log import MetricsLog
 from svlight.train.model import IMAGE_HW, MASK_HW, PATCH_HW, SVLightNet

@@ -21,7 +21,7 @@ import torch
 from svlight.train.augment import NEUTRAL_GAMMA, Augmentation, camera_response
 from svlight.train.image_io import read_image
 from svlight.train.inference import load_model, predict_batches
-from svlight.train.loader import collate
+from svlight.train.batches import collate
 from svlight.train.loop import resolve_device
 from svlight.train.samples import build_sample
 
@@ -43,7 +43,7 @@ def render_prediction_png(image: np.ndarray, is_hdr: bool, u: int, v: int, light
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from svlight.evaluate.relight import relight_sh, sphere_normals, to_image
+    from svlight.sh.relight import relight_sh, sphere_normals, to_image
 
     shown = camera_response(image, NEUTRAL_GAMMA) if is_hdr else np.clip(image, 0, 1)
     nmap = sphere_normals(SPHERE_PIXELS)

@@ -6,7 +6,7 @@ record materials), ``labelling`` (labels, glass panes and windows), ``loader`` (
 ``writer`` (record -> mesh file + sidecar). The rules are documented in docs/scenes.md.
 """
 
-from svlight.scenes.meshfile.loader import LOADER_VERSION, load_mesh_house
+from svlight.scenes.meshfile.record_loader import LOADER_VERSION, load_mesh_house
 from svlight.scenes.meshfile.sidecar import READ_FORMATS, Sidecar, mesh_files, read_sidecar, referenced_files
 from svlight.scenes.meshfile.writer import WRITE_FORMATS, write_mesh_house
 

@@ -16,7 +16,7 @@ from typing import Any, Iterator
 import numpy as np
 import trimesh
 
-from svlight.scenes.meshfile.materials import pbr_material
+from svlight.scenes.meshfile.source_materials import pbr_material
 from svlight.scenes.meshfile.raw import RawShape
 from svlight.scenes.meshfile.sidecar import gltf_json, rgb
 from svlight.scenes.record import Texture

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from svlight.scenes.meshfile.materials import Converted
+from svlight.scenes.meshfile.source_materials import Converted
 
 
 @dataclass

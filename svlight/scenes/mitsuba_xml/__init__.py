@@ -35,7 +35,7 @@ import numpy as np
 
 from svlight.scenes.labels import infer_label
 from svlight.scenes.mitsuba_xml.geometry import mesh_of
-from svlight.scenes.mitsuba_xml.materials import MaterialInfo, material_of
+from svlight.scenes.mitsuba_xml.bsdf_translation import MaterialInfo, material_of
 from svlight.scenes.mitsuba_xml.overrides import Overrides, override_path, read_overrides
 from svlight.scenes.mitsuba_xml.tree import (AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths,
                                              replace_unknown_bsdfs)

@@ -7,7 +7,7 @@ One module per concern: ``house_json`` (the house file), ``transform`` (instance
 """
 
 from svlight.scenes.threedfront.listing import front_house_refs, house_digest
-from svlight.scenes.threedfront.loader import LOADER_VERSION, MISSING_POLICIES, FrontOptions, load_front_house
+from svlight.scenes.threedfront.house_loader import LOADER_VERSION, MISSING_POLICIES, FrontOptions, load_front_house
 
 __all__ = ["LOADER_VERSION", "MISSING_POLICIES", "FrontOptions", "front_house_refs", "house_digest",
            "load_front_house"]

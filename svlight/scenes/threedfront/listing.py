@@ -19,7 +19,7 @@ from typing import Any
 from svlight.scenes.record import SceneError
 from svlight.scenes.threedfront.catalogue import MODEL_INFO, Category, model_obj, model_texture, read_model_info
 from svlight.scenes.threedfront.house_json import house_uid, parse_house, read_house_json
-from svlight.scenes.threedfront.loader import LOADER_VERSION, FrontOptions, mesh_texture_file
+from svlight.scenes.threedfront.house_loader import LOADER_VERSION, FrontOptions, mesh_texture_file
 
 
 

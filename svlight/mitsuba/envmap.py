@@ -1,0 +1,82 @@
+"""Environment emitters from latlong panoramas (windows look out onto these).
+
+A latlong panorama ``[H, W, 3]`` follows ``svlight.geometry.cubemap.latlong_directions``:
+pixel (row j, column k) holds the radiance seen along θ = π (j + 0.5)/H from +Y,
+φ = 2π (k + 0.5)/W (column 0 looks along -Z, column W/4 along +X).
+
+Mitsuba 3.9's ``envmap`` samples φ at texel centres too but puts row j at θ = π j/(H - 1)
+(rows pinned to the poles; measured, and so in its source). Loading a panorama as it is would
+stretch it vertically by up to half a pixel, so ``mitsuba_rows`` re-grids it onto 2H + 1
+rows at θ = π i/(2H): odd rows are the original pixels, even rows the midpoints between
+them. Mitsuba's bilinear lookup then returns every pixel exactly at its centre direction.
+
+Rotation: ``rotation_deg`` turns the panorama about +Y by the right-hand rule (seen from
+above, counter-clockwise): what the panorama shows along direction d appears in the world
+along R_y(rotation_deg) d, e.g. +X moves to -Z for 90°.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mitsuba as mi
+import numpy as np
+
+from svlight.mitsuba.panorama import read_hdr
+
+
+def mitsuba_rows(latlong: np.ndarray) -> np.ndarray:
+    """Re-grid a pixel-centred latlong ``[H, W, C]`` onto Mitsuba's pole-pinned ``[2H+1, W, C]`` rows."""
+    lat = np.asarray(latlong, np.float32)
+    h = lat.shape[0]
+    out = np.empty((2 * h + 1, *lat.shape[1:]), np.float32)
+    out[1::2] = lat
+    out[2:-1:2] = 0.5 * (lat[:-1] + lat[1:])
+    out[0], out[-1] = lat[0], lat[-1]  # no data at the poles: hold the first/last row
+    return out
+
+
+def rotation_about_up(rotation_deg: float) -> mi.ScalarTransform4f:
+    """Rotation about +Y by ``rotation_deg`` (right-hand rule)."""
+    return mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], float(rotation_deg))
+
+
+def _to_world(environment: dict[str, Any]) -> mi.ScalarTransform4f:
+    """A spec's ``to_world`` 4x4 (world frame, from an ingested source) or its ``rotation_deg``."""
+    if environment.get("to_world") is not None:
+        return mi.ScalarTransform4f(np.asarray(environment["to_world"], np.float64).reshape(4, 4))
+    return rotation_about_up(environment.get("rotation_deg", 0.0))
+
+
+def _latlong_emitter(data: np.ndarray, scale: float, to_world: mi.ScalarTransform4f) -> dict[str, Any]:
+    data = np.asarray(data, np.float32)
+    if data.ndim != 3 or data.shape[2] != 3 or data.shape[0] < 2:
+        raise ValueError(f"latlong environment must be [H, W, 3] with H >= 2, got {data.shape}")
+    if not np.all(np.isfinite(data)) or data.min() < 0.0:
+        raise ValueError("latlong environment holds negative or non-finite radiance")
+    return {
+        "type": "envmap",
+        "bitmap": mi.Bitmap(np.ascontiguousarray(mitsuba_rows(data))),
+        "scale": float(scale),
+        "to_world": to_world,
+    }
+
+
+def environment_emitter_dict(environment: dict[str, Any]) -> dict[str, Any]:
+    """Mitsuba emitter dict for an environment spec.
+
+    Specs: ``{"type": "latlong", "data": [H, W, 3] float, "rotation_deg": 0.0, "scale": 1.0}``;
+    ``{"type": "envmap", "filename": EXR/HDR path, "scale", "to_world": 4x4}`` and
+    ``{"type": "constant", "radiance": (r, g, b)}`` as ingested from Mitsuba XML sources.
+    """
+    kind = environment.get("type")
+    if kind == "constant":
+        return {"type": "constant", "radiance": {"type": "rgb", "value": [float(c) for c in environment["radiance"]]}}
+    if kind == "latlong":
+        return _latlong_emitter(environment["data"], environment.get("scale", 1.0), _to_world(environment))
+    if kind == "envmap" and environment.get("filename"):
+        data = read_hdr(environment["filename"])
+        return _latlong_emitter(data, environment.get("scale", 1.0), _to_world(environment))
+    raise ValueError(
+        f"unsupported environment {kind!r}: expected 'latlong' (data), 'envmap' (filename) or 'constant' (radiance)"
+    )

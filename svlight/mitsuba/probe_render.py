@@ -1,0 +1,167 @@
+"""Light probes: HDR cubemaps ``[6, n, n, 3]`` and exact depth cubemaps ``[6, n, n]`` (paper §3.2).
+
+A probe sits at ``position`` with axes ``frame`` (3x3, columns = probe x, y, z in world;
+the scene camera's frame, docs/conventions.md). The light cubemap is one render of a ``batch``
+sensor of the 6 faces; the depth cubemap is ray-cast through the texel centres, so it is
+noise-free: the distance in metres along each texel direction, ``far`` where nothing is hit
+(e.g. through a window).
+
+Light is rendered at a fixed spp (``render_probes``), or adaptively (``render_probes_adaptive``):
+in rounds of a few spp with distinct seeds until the SH coefficients' estimated relative
+error is within tolerance (``svlight.sh.convergence``); the cubemap is the mean of
+the rounds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mitsuba as mi
+import numpy as np
+
+from svlight.geometry.cubemap import texel_directions
+from svlight.mitsuba.errors import check_finite
+from svlight.mitsuba.integrators import integrator_dict
+from svlight.mitsuba.raycast import cast_rays
+from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
+from svlight.sh.convergence import StopRule, round_seed
+from svlight.scenes.record import SceneRecord
+from svlight.sh.projection import project_cubemap
+
+DEFAULT_FAR_M = 20.0
+
+
+def probe_depth(
+    scene: mi.Scene, position: np.ndarray, frame: np.ndarray, n: int, far: float = DEFAULT_FAR_M
+) -> np.ndarray:
+    """Distance (m) from ``position`` to the first surface through each texel centre, float32 ``[6, n, n]``."""
+    dirs = texel_directions(n).reshape(-1, 3) @ np.asarray(frame, np.float64).T
+    hits = cast_rays(scene, np.asarray(position, np.float64)[None], dirs)
+    return np.where(hits.hit, hits.t, float(far)).reshape(6, n, n).astype(np.float32)
+
+
+def render_cubemap(
+    scene: mi.Scene, sensor: mi.Sensor | int, spp: int, seed: int, integrator: mi.Integrator | None = None
+) -> np.ndarray:
+    """Render a ``cubemap_sensor`` (an object, or an index into the scene's sensors) -> ``[6, n, n, 3]``."""
+    img = mi.render(scene, sensor=sensor, integrator=integrator, seed=mitsuba_seed(seed), spp=int(spp))
+    light = film_to_cubemap(np.asarray(img, np.float32)[..., :3])
+    return check_finite("probe light", light)
+
+
+def render_probe(
+    scene: mi.Scene,
+    position: np.ndarray,
+    frame: np.ndarray,
+    n: int = 64,
+    spp: int = 1024,
+    seed: int = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One probe in an already loaded scene -> (light ``[6,n,n,3]`` float32, depth ``[6,n,n]`` float32)."""
+    sensor = mi.load_dict(cubemap_sensor(position, frame, n, spp, seed))
+    integ = mi.load_dict(integrator_dict(integrator, max_depth))
+    light = render_cubemap(scene, sensor, spp, seed, integ)
+    return light, probe_depth(scene, position, frame, n, far)
+
+
+@dataclass(frozen=True)
+class AdaptiveLight:
+    """An adaptively sampled light cubemap with the samples it took and its estimated SH errors."""
+
+    light: np.ndarray  # [6, n, n, 3] float32, the mean of the rounds
+    spp: int
+    rounds: int
+    error_l2: float  # estimated RMS relative L2 error of the SH coefficients of degrees <= 2
+    error_l5: float  # ... of degrees <= rule.lmax
+    converged: bool  # both errors within tolerance at the rule's confidence (False: stopped at max_spp)
+
+
+def render_cubemap_adaptive(
+    scene: mi.Scene, sensor: mi.Sensor | int, seed: int, rule: StopRule, integrator: mi.Integrator | None = None
+) -> AdaptiveLight:
+    """Render rounds of ``rule.round_spp`` (seeds ``round_seed(seed, r)``) until ``rule.done``."""
+    total = None  # float64 sum of the rounds' cubemaps
+    coeffs: list[np.ndarray] = []
+    while not rule.done(np.asarray(coeffs)):
+        light = render_cubemap(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
+        total = light.astype(np.float64) if total is None else total + light
+        coeffs.append(project_cubemap(light, rule.lmax))
+    rounds = len(coeffs)
+    e2, e5 = rule.errors(np.asarray(coeffs))
+    return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
+                         rule.within(np.asarray(coeffs)))
+
+
+def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
+                 seeds: Sequence[int], integrator: str, max_depth: int, emission_scale: np.ndarray | None,
+                 removed: Iterable[int], environment: dict[str, Any] | None, portals: bool = False) -> mi.Scene:
+    return build_scene(
+        record,
+        emission_scale=emission_scale,
+        removed=removed,
+        environment=environment,
+        integrator=integrator_dict(integrator, max_depth),
+        sensors=[cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)],
+        portals=portals,
+    )
+
+
+def render_probes(
+    record: SceneRecord,
+    probes: Sequence[tuple[np.ndarray, np.ndarray]],
+    *,
+    n: int = 64,
+    spp: int = 1024,
+    seed: int | Sequence[int] = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+    portals: bool = False,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """All probes of one image from a single scene load: ``[(light, depth), ...]`` in ``probes`` order.
+
+    ``probes`` holds (position, frame) pairs; ``seed`` is one seed per probe, or an int
+    from which probe i gets ``seed + i``. ``portals``: sample the environment through the
+    record's windows (``svlight.mitsuba.portal_emitter``; same expectation, less noise in window-lit rooms).
+    """
+    seeds = expand_seeds(seed, len(probes))
+    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, emission_scale, removed, environment,
+                         portals)
+    return [
+        (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
+        for i, ((p, f), s) in enumerate(zip(probes, seeds))
+    ]
+
+
+def render_probes_adaptive(
+    record: SceneRecord,
+    probes: Sequence[tuple[np.ndarray, np.ndarray]],
+    rule: StopRule,
+    *,
+    n: int = 64,
+    seed: int | Sequence[int] = 0,
+    integrator: str = "path",
+    max_depth: int = -1,
+    far: float = DEFAULT_FAR_M,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+    portals: bool = False,
+) -> list[tuple[AdaptiveLight, np.ndarray]]:
+    """Like ``render_probes``, each light sampled until ``rule`` stops it: ``[(AdaptiveLight, depth), ...]``."""
+    seeds = expand_seeds(seed, len(probes))
+    scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, emission_scale, removed,
+                         environment, portals)
+    return [
+        (render_cubemap_adaptive(scene, i, s, rule), probe_depth(scene, p, f, n, far))
+        for i, ((p, f), s) in enumerate(zip(probes, seeds))
+    ]

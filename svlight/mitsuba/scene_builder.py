@@ -1,0 +1,253 @@
+"""``SceneRecord`` -> Mitsuba scene (in memory, no files).
+
+Every shape becomes an ``mi.Mesh`` (with the record's shading normals and UVs when it has
+them) and a BSDF from its ``Material`` (``material_bsdf_dict``), or a two-sided diffuse of
+its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale)
+also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
+of the shading normal, which is the face normal (counter-clockwise winding seen from the
+lit side) unless the mesh has vertex normals. A shape with ``emitter_two_sided`` gets a
+second, reversed copy ``BACK_OFFSET_M`` behind it that emits the other way (Mitsuba has no
+two-sided area emitter). Windows are not built at all: they are open portals onto the
+environment.
+
+Textures are built once per scene as ``bitmap`` textures: uint8 sRGB data stays uint8
+with sRGB decoding at lookup (as Mitsuba stores 8-bit image files), float data is linear.
+Record UVs have v up (OBJ); Mitsuba's buffers have v down (row 0 at v = 0), so v is
+flipped here.
+
+Mitsuba shape ids are ``shape_<record index>`` (``..._back`` for the reversed copy) so
+that ray hits can be traced back to the record (``shape_index_from_id``). Scenes load with
+``optimize=False``, which keeps renders bit-identical across processes (docs/conventions.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import mitsuba as mi
+import numpy as np
+
+from svlight.mitsuba.envmap import environment_emitter_dict
+from svlight.mitsuba.portal_emitter import with_window_portals
+from svlight.scenes.record import Material, SceneRecord, Shape, Texture
+
+_SHAPE_PREFIX = "shape_"
+_BACK_SUFFIX = "_back"
+BACK_OFFSET_M = 1e-3  # well above Mitsuba's ray epsilon at house scale, far below a pixel
+
+
+def shape_id(index: int) -> str:
+    """Mitsuba id of record shape ``index``."""
+    return f"{_SHAPE_PREFIX}{index:05d}"
+
+
+def shape_index_from_id(mitsuba_id: str) -> int:
+    """Record shape index of a Mitsuba shape id, -1 for shapes not built from a record."""
+    if not mitsuba_id.startswith(_SHAPE_PREFIX):
+        return -1
+    digits = mitsuba_id[len(_SHAPE_PREFIX) :].removesuffix(_BACK_SUFFIX)
+    try:
+        return int(digits)
+    except ValueError:
+        return -1
+
+
+def _rgb(value: Iterable[float]) -> dict[str, Any]:
+    return {"type": "rgb", "value": [float(c) for c in value]}
+
+
+class TextureCache:
+    """Mitsuba ``bitmap`` textures of one scene build, made once per (texture, tint)."""
+
+    def __init__(self, textures: dict[str, Texture]):
+        self.textures = textures
+        self._built: dict[tuple[str, tuple[float, float, float]], Any] = {}
+
+    def get(self, key: str, tint: tuple[float, float, float]) -> Any:
+        tint = tuple(float(c) for c in tint)
+        if (key, tint) not in self._built:
+            if key not in self.textures:
+                raise ValueError(f"texture '{key}' is not in the record")
+            self._built[(key, tint)] = mi.load_dict(_bitmap_dict(self.textures[key], tint))
+        return self._built[(key, tint)]
+
+
+def _bitmap_dict(texture: Texture, tint: tuple[float, float, float]) -> dict[str, Any]:
+    px = texture.pixels
+    colour = px[:, :, :3] if px.shape[2] >= 3 else px[:, :, :1]  # alpha is not colour
+    if px.dtype == np.uint8 and tint == (1.0, 1.0, 1.0):
+        fmt = mi.Bitmap.PixelFormat.RGB if colour.shape[2] == 3 else mi.Bitmap.PixelFormat.Y
+        # Writable too: mi.Bitmap refuses read-only arrays (PIL-decoded images are read-only).
+        bitmap = mi.Bitmap(np.require(colour, requirements=("C", "W")), fmt)
+        bitmap.set_srgb_gamma(bool(texture.srgb))
+        return {"type": "bitmap", "bitmap": bitmap, "raw": not texture.srgb}
+    # A tinted or float texture: the product in linear space, which Mitsuba samples as it is.
+    lin = texture.linear()[:, :, : colour.shape[2]]
+    if tint != (1.0, 1.0, 1.0):
+        lin = np.broadcast_to(lin, (*lin.shape[:2], 3)) * np.asarray(tint, np.float32)
+    return {"type": "bitmap", "bitmap": mi.Bitmap(np.ascontiguousarray(lin, np.float32)), "raw": True}
+
+
+def _colour(material: Material, textures: TextureCache | None) -> Any:
+    """``base_color`` times its texture as a Mitsuba texture spec."""
+    if material.base_color_texture is None:
+        return _rgb(material.base_color)
+    if textures is None:
+        raise ValueError(f"material '{material.name}' has a texture but the scene has no textures")
+    return textures.get(material.base_color_texture, material.base_color)
+
+
+def material_bsdf_dict(material: Material, textures: TextureCache | None = None) -> dict[str, Any]:
+    """The ``mi.load_dict`` dict of a record material (see ``Material`` for the parameter mapping)."""
+    colour = _colour(material, textures)
+    alpha = float(material.roughness) ** 2
+    rough = material.roughness > 0.0
+    micro = {"alpha": alpha, "distribution": material.distribution} if rough else {}
+    kind = material.kind
+    if kind == "diffuse":
+        bsdf: dict[str, Any] = {"type": "diffuse", "reflectance": colour}
+    elif kind == "plastic":
+        bsdf = {"type": "roughplastic" if rough else "plastic", "diffuse_reflectance": colour,
+                "int_ior": float(material.ior), "ext_ior": 1.0,
+                "specular_reflectance": 2.0 * float(material.specular), **micro}
+    elif kind == "principled":
+        bsdf = {"type": "principled", "base_color": colour, "roughness": float(material.roughness),
+                "metallic": float(material.metallic), "specular": float(material.specular)}
+    elif kind == "conductor":
+        bsdf = {"type": "roughconductor" if rough else "conductor", "material": material.conductor,
+                "specular_reflectance": colour, **micro}
+    elif kind == "dielectric":
+        bsdf = {"type": "roughdielectric" if rough else "dielectric", "int_ior": float(material.ior),
+                "ext_ior": 1.0, "specular_transmittance": colour, **micro}
+    else:  # thin_dielectric
+        bsdf = {"type": "thindielectric", "int_ior": float(material.ior), "ext_ior": 1.0,
+                "specular_transmittance": colour}
+    if material.two_sided and kind not in ("dielectric", "thin_dielectric"):  # glass is two-sided already
+        bsdf = {"type": "twosided", "bsdf": bsdf}
+    if material.opacity < 1.0:
+        bsdf = {"type": "mask", "opacity": float(max(material.opacity, 0.0)), "bsdf": bsdf}
+    return bsdf
+
+
+def _shape_bsdf(shape: Shape, textures: TextureCache | None) -> dict[str, Any]:
+    if shape.material is None:
+        return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _rgb(shape.reflectance)}}
+    return material_bsdf_dict(shape.material, textures)
+
+
+def shape_mesh(index: int, shape: Shape, emission: np.ndarray, textures: TextureCache | None = None,
+               back: bool = False) -> mi.Mesh:
+    """One record shape as an ``mi.Mesh`` with its BSDF and, when ``emission`` > 0, an area emitter.
+
+    ``back``: the reversed copy of a two-sided emitter, ``BACK_OFFSET_M`` behind the shape.
+    """
+    vertices = np.asarray(shape.vertices, np.float32).reshape(-1, 3)
+    faces = np.asarray(shape.faces).reshape(-1, 3)
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise ValueError(f"shape {index} ({shape.name!r}): face indices outside its {len(vertices)} vertices")
+    if not np.all(np.isfinite(vertices)):
+        raise ValueError(f"shape {index} ({shape.name!r}): non-finite vertex positions")
+    normals = None if shape.normals is None else np.asarray(shape.normals, np.float32).reshape(-1, 3)
+    uvs = None if shape.uvs is None else np.asarray(shape.uvs, np.float32).reshape(-1, 2)
+    for name, arr in (("normals", normals), ("uvs", uvs)):
+        if arr is not None and (len(arr) != len(vertices) or not np.all(np.isfinite(arr))):
+            raise ValueError(f"shape {index} ({shape.name!r}): {name} must be finite, one per vertex")
+    if back:
+        offset_dir = normals if normals is not None else _vertex_normals(vertices, faces)
+        vertices = (vertices - BACK_OFFSET_M * offset_dir).astype(np.float32)
+        faces = faces[:, ::-1]
+        normals = None if normals is None else -normals
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(_shape_bsdf(shape, textures))
+    if np.max(emission) > 0.0:
+        props["emitter"] = mi.load_dict({"type": "area", "radiance": _rgb(emission)})
+    mesh = mi.Mesh(
+        shape_id(index) + (_BACK_SUFFIX if back else ""), len(vertices), len(faces),
+        has_vertex_normals=normals is not None, has_vertex_texcoords=uvs is not None, props=props,
+    )
+    params = mi.traverse(mesh)
+    params["vertex_positions"] = mi.Float(vertices.ravel())
+    params["faces"] = mi.UInt32(faces.astype(np.uint32).ravel())
+    if normals is not None:
+        params["vertex_normals"] = mi.Float(normals.ravel())
+    if uvs is not None:
+        params["vertex_texcoords"] = mi.Float(np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1).ravel())
+    params.update()
+    return mesh
+
+
+def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals from the winding (zero for unused vertices)."""
+    v = vertices.astype(np.float64)
+    fn = np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]])
+    acc = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(acc, faces[:, k], fn)
+    length = np.linalg.norm(acc, axis=1, keepdims=True)
+    return np.where(length > 0, acc / np.maximum(length, 1e-30), 0.0).astype(np.float32)
+
+
+def mitsuba_scene_dict(
+    record: SceneRecord,
+    *,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+    integrator: dict[str, Any] | None = None,
+    sensors: Sequence[dict[str, Any]] = (),
+    portals: bool = False,
+) -> dict[str, Any]:
+    """The ``mi.load_dict`` dict of a record: meshes, emitters, environment, integrator, sensors.
+
+    ``portals``: the environment is sampled through the record's windows
+    (``svlight.mitsuba.portal_emitter``; unchanged without windows).
+
+    ``emission_scale`` multiplies each shape's emission (length = number of shapes);
+    ``removed`` shape indices are left out entirely; sensors keep their order
+    (``mi.render(scene, sensor=i)`` renders ``sensors[i]``).
+    """
+    n = len(record.shapes)
+    scale = np.ones(n) if emission_scale is None else np.asarray(emission_scale, np.float64).reshape(-1)
+    if len(scale) != n:
+        raise ValueError(f"emission_scale has {len(scale)} entries for {n} shapes")
+    dropped = set(int(i) for i in removed)
+    scene: dict[str, Any] = {"type": "scene", "integrator": integrator or {"type": "path", "max_depth": -1}}
+    textures = TextureCache(record.textures) if record.textures else None
+    for i, shape in enumerate(record.shapes):
+        if i in dropped or shape.is_window or len(shape.faces) == 0:
+            continue
+        emission = np.asarray(shape.emission, np.float64) * scale[i]
+        scene[shape_id(i)] = shape_mesh(i, shape, emission, textures)
+        if shape.emitter_two_sided and np.max(emission) > 0.0:
+            scene[shape_id(i) + _BACK_SUFFIX] = shape_mesh(i, shape, emission, textures, back=True)
+    if environment is not None:
+        scene["environment"] = environment_emitter_dict(environment)
+        if portals:
+            scene["environment"] = with_window_portals(scene["environment"], record, dropped)
+    for j, sensor in enumerate(sensors):
+        scene[f"sensor_{j:03d}"] = sensor
+    return scene
+
+
+def build_scene(
+    record: SceneRecord,
+    *,
+    emission_scale: np.ndarray | None = None,
+    removed: Iterable[int] = (),
+    environment: dict[str, Any] | None = None,
+    integrator: dict[str, Any] | None = None,
+    sensors: Sequence[dict[str, Any]] = (),
+    portals: bool = False,
+) -> mi.Scene:
+    """Load ``mitsuba_scene_dict(...)`` with ``optimize=False`` (bit-identical renders)."""
+    d = mitsuba_scene_dict(
+        record,
+        emission_scale=emission_scale,
+        removed=removed,
+        environment=environment,
+        integrator=integrator,
+        sensors=sensors,
+        portals=portals,
+    )
+    return mi.load_dict(d, optimize=False)
