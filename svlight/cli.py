@@ -264,7 +264,8 @@ def status(root: str = typer.Argument(..., help="build root"),
            as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
            show_failures: bool = typer.Option(False, "--failures", help="list failed units")) -> None:
     """Per stage: units and items ok / rejected / failed / pending, stale units, and the current dataset."""
-    from svlight.storage.manifest_query import build_status, dataset_status, failures, rejections
+    from svlight.pipeline.build_status import build_status
+    from svlight.storage.manifest_query import dataset_status, failures, rejections
 
     _need_root(root)
     store = Store(root)

@@ -241,7 +241,7 @@ def test_sigterm_stops_the_build_with_one_error_line(tmp_path: Path) -> None:
 
 
 def test_temp_and_empty_plan_files_are_not_stages(tmp_path: Path) -> None:
-    from svlight.storage.manifest_query import build_status, stage_order
+    from svlight.pipeline.build_status import build_status, stage_order
 
     assert build(numbers_config(2), tmp_path).exit_code == 0
     (tmp_path / "plans" / ".tmp-0123-total.parquet").write_bytes(b"PAR1")  # half-written

@@ -11,7 +11,7 @@ import pytest
 
 from pipeline_helpers import FILE_REGISTRY, build, numbers_config, quiet_console, run_cli, submitted
 from svlight.storage.manifest_io import compact, part_rel, read_stage
-from svlight.storage.manifest_query import build_status
+from svlight.pipeline.build_status import build_status
 from svlight.pipeline.repair import QUARANTINE, repair
 from svlight.pipeline.runner import BuildOptions
 from svlight.storage.store import Store

@@ -19,7 +19,8 @@ from matplotlib.figure import Figure
 from typer.testing import CliRunner
 
 from svlight.cli import app
-from svlight.storage.manifest_query import build_status, current_table, dataset_dir, rejections
+from svlight.pipeline.build_status import build_status
+from svlight.storage.manifest_query import current_table, dataset_dir, rejections
 from svlight.storage.store import Store
 from svlight.report import ReportError, write_probe_preview, write_report
 from svlight.report.build_report import sample_images

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot
+from svlight.pipeline.build_status import build_status
+from svlight.storage.manifest_query import current_table, failures, rejections, snapshot
 from svlight.storage.store import Store
 from svlight.imaging.tonemap import median_exposure
 from svlight.report import histograms

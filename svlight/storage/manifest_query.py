@@ -41,7 +41,7 @@ def snapshot(store: Store) -> dict[str, Any] | None:
     return json.loads(store.read_bytes(CONFIG_SNAPSHOT))
 
 
-def _planned_stages(store: Store) -> set[str]:
+def planned_stages(store: Store) -> set[str]:
     """Stages with a plan file: half-written temp files and empty files (a full disk) are not stages."""
     out = set()
     for n in store.ls("plans"):
@@ -54,22 +54,6 @@ def _planned_stages(store: Store) -> set[str]:
             continue
         out.add(n[: -len(".parquet")])
     return out
-
-
-def stage_order(store: Store) -> list[str]:
-    """Stages in DAG order when the build's registry is importable, else as found on disk."""
-    snap = snapshot(store)
-    on_disk = sorted(set(stage_names_on_disk(store)) | _planned_stages(store))
-    if snap:
-        try:
-            from svlight.pipeline.dag import StageGraph
-            from svlight.pipeline.registry import load_stages
-
-            order = StageGraph(load_stages(snap["registry"])).order
-            return order + [s for s in on_disk if s not in order]
-        except Exception:  # an unimportable registry still leaves the manifests readable
-            pass
-    return on_disk
 
 
 def plan_keys(store: Store, stage: str) -> set[str] | None:
@@ -90,10 +74,6 @@ def stage_status(store: Store, stage: str) -> StageStatus:
         cur = table.filter(rows_of_units(table, scope))
         st.items.update(cur["status"].to_pylist())
     return st
-
-
-def build_status(store: Store) -> list[StageStatus]:
-    return [stage_status(store, s) for s in stage_order(store)]
 
 
 def current_table(store: Store, stage: str, ok_only: bool = True) -> pa.Table | None:
