@@ -1,5 +1,5 @@
 """Procedural houses in two styles: ``homes`` (furnished, textured rooms; ``homes.py``) and ``boxes``
-(plain box rooms; ``boxes.py``), both on the room grid of ``layout.py``.
+(plain box rooms; ``boxes.py``), both on the room grid of ``grid.py``.
 
 ``generate_house`` is deterministic for a seed: the same (seed, params) always gives the same record.
 """

@@ -1,7 +1,7 @@
 """The ``boxes`` style of procedural houses: the original plain box rooms (kept for the committed smoke house).
 
 Deterministic for a seed (one ``numpy.random.default_rng(seed)`` drives every draw, in a fixed
-order). On the room grid of ``layout``: a shared wall gets a door opening, an exterior wall a
+order). On the room grid of ``grid``: a shared wall gets a door opening, an exterior wall a
 window opening with ``window_probability`` and a ``window`` patch filling it (the renderer treats
 windows as portals to the outdoor panorama), at least one window per house; furniture footprints
 avoid each other and the clearance in front of doors/windows; ceiling lights are small emissive
@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from svlight.scenes.procedural.furniture import KINDS, Piece, place, sample_piece, table
-from svlight.scenes.procedural.layout import Wall, cut_openings, grid_layout, grid_walls, lamp_emission
+from svlight.scenes.procedural.grid import Wall, cut_openings, grid_layout, grid_walls, lamp_emission
 from svlight.scenes.procedural.params import GENERATOR_VERSION, ProceduralParams, params_to_json
 from svlight.scenes.procedural.walls import Mesh, Rect2, hole_footprints, opening_mesh, rectangle, wall_frame
 from svlight.scenes.procedural.walls import wall_mesh, wall_point

@@ -34,7 +34,7 @@ import numpy as np
 
 from svlight.scenes.procedural import furniture_library as lib
 from svlight.scenes.procedural.furniture import Piece, place
-from svlight.scenes.procedural.layout import Wall, door_hole, grid_layout, grid_walls, lamp_emission
+from svlight.scenes.procedural.grid import Wall, door_hole, grid_layout, grid_walls, lamp_emission
 from svlight.scenes.procedural.params import params_to_json
 from svlight.scenes.procedural.finishes import Finish, TextureBank, add_finish, ceiling_finish, floor_finish, house_palette
 from svlight.scenes.procedural.finishes import wall_finish
