@@ -144,7 +144,9 @@ def sun_sky(h: int = 32) -> Any:
     data = np.ones((h, 2 * h, 3), np.float32)
     row, col = int(h * 70 / 180), 2 * h // 4 + 1  # ~20° above the horizon, towards +X
     data[row - 1 : row + 1, col - 1 : col + 1] = 300.0
-    return environment_emitter_dict({"type": "latlong", "data": data})
+    from svlight.mitsuba.lighting_spec import Environment
+
+    return environment_emitter_dict(Environment(kind="latlong", data=data))
 
 
 def window_room(

@@ -9,8 +9,9 @@ from render_scenes import box_room, lit_room, use_render_variant
 from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import house_rooms, sample_viewpoints
 from svlight.lighting.normalisation import (
-    REFERENCE_MEDIAN, choose_sky, normalisation_factor, openings_fraction, render_pilot, survey)
-from svlight.lighting.emitter_scales import scaled_environment
+    REFERENCE_E, REFERENCE_MEDIAN, choose_sky, normalisation_factor, openings_fraction, pilot_lighting, render_pilot,
+    survey)
+from svlight.lighting.value import Environment, Lighting, pool_sky, window_sky_scale
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.imaging.tonemap import MIDDLE_GREY, exposure_stats
 
@@ -32,8 +33,9 @@ def _median_at(record, factor: float, e: float = 300.0) -> float:
     (_, region), = house_rooms(scene, record)
     poses = [p for p, _ in sample_viewpoints(scene, region, np.random.default_rng(11), 8, width=64, height=48) if p]
     emitter = np.array([s.is_emitter for s in record.shapes])
+    lighting = Lighting(emitter_scales=np.where(emitter, factor * e, 1.0))
     meds = [exposure_stats(render_camera(record, p, width=64, height=48, spp=32, seed=5 + i, aov_spp=1,
-                                         emission_scale=np.where(emitter, factor * e, 1.0))["rgb"])["median_luminance"]
+                                         lighting=lighting)["rgb"])["median_luminance"]
             for i, p in enumerate(poses[:3])]
     return float(np.median(meds))
 
@@ -61,7 +63,7 @@ def test_factor_of_a_black_pilot_is_one():
 def test_openings_are_rays_that_leave_the_scene():
     closed = build_scene(box_room((0, 0, 0), (4, 2.6, 3)))
     assert openings_fraction(closed, [[2, 1.3, 1.5]]) == 0.0
-    open_top = build_scene(box_room((0, 0, 0), (4, 2.6, 3)), removed={3})  # the ceiling is gone
+    open_top = build_scene(box_room((0, 0, 0), (4, 2.6, 3)), Lighting(removed_shapes={3}))  # the ceiling is gone
     assert 0.1 < openings_fraction(open_top, [[2, 1.3, 1.5]]) < 0.5
     assert openings_fraction(closed, np.zeros((0, 3))) == 0.0
 
@@ -79,16 +81,16 @@ def test_choice_of_sky():
 
 
 def test_environment_scaling_keeps_the_spec():
-    assert scaled_environment({"type": "constant", "radiance": [1, 2, 3]}, 0.5)["radiance"] == [0.5, 1.0, 1.5]
-    env = scaled_environment({"type": "envmap", "filename": "sky.exr", "scale": 2.0}, 3.0)
-    assert env == {"type": "envmap", "filename": "sky.exr", "scale": 6.0}
+    const = Environment.from_spec({"type": "constant", "radiance": [1, 2, 3]}).scaled(0.5)
+    assert const.radiance == (1.0, 2.0, 3.0) and const.scale == 0.5  # the radiance times the scale is rendered
+    env = Environment.from_spec({"type": "envmap", "filename": "sky.exr", "scale": 2.0}).scaled(3.0)
+    assert env == Environment(kind="envmap", path="sky.exr", scale=6.0)
 
 
 def test_an_open_front_box_lit_by_the_pool_panorama_is_normalised_with_it():
     from render_scenes import open_front_box
 
     from svlight.placement.floor import scaled_floor_rules
-    from svlight.lighting.normalisation import pool_environment
 
     record = open_front_box(2.0, light_radiance=0.5)  # its lamp in its own units, weak against the sky
     sky = np.full((16, 32, 3), 8.0, np.float32)  # a bright overcast panorama, in the pool's units
@@ -96,19 +98,21 @@ def test_an_open_front_box_lit_by_the_pool_panorama_is_normalised_with_it():
     rules = scaled_floor_rules(record.bbox())
     pilot = survey(record, np.random.default_rng(2), 6, rules=rules)
     assert len(pilot.poses) == 6 and pilot.openings_fraction > 0.01
-    render_pilot(record, pilot, width=48, spp=16, seed=4, environment=pool_environment(sky, 0.0, window_scale))
+    pilot_sky = pool_sky("", sky, 0.0, window_sky_scale(window_scale, emitters_at=REFERENCE_E))
+    assert pilot_sky.scale == window_scale / REFERENCE_E
+    render_pilot(record, pilot, pilot_lighting((), pilot_sky), width=48, spp=16, seed=4)
     factor = normalisation_factor(pilot.median_luminance)
     emitter = np.array([s.is_emitter for s in record.shapes])
 
     def median(sky_scale: float) -> float:
-        env = {"type": "latlong", "data": sky, "rotation_deg": 0.0, "scale": sky_scale}
+        lighting = Lighting(emitter_scales=np.where(emitter, factor * 300.0, 1.0),
+                            environment=pool_sky("", sky, 0.0, sky_scale))
         meds = [exposure_stats(render_camera(record, p, width=48, height=36, spp=32, seed=9 + i, aov_spp=1,
-                                             emission_scale=np.where(emitter, factor * 300.0, 1.0),
-                                             environment=env)["rgb"])["median_luminance"]
+                                             lighting=lighting)["rgb"])["median_luminance"]
                 for i, p in enumerate(pilot.poses[:3])]
         return float(np.median(meds))
 
     # Emitters and the panorama both take the factor: the median lands on the target.
-    assert MIDDLE_GREY / 2 <= median(window_scale * factor) <= MIDDLE_GREY * 2
+    assert MIDDLE_GREY / 2 <= median(window_sky_scale(window_scale, factor)) <= MIDDLE_GREY * 2
     # The panorama left at window_scale (emitters scaled alone) is far off it.
     assert median(window_scale) > 4 * MIDDLE_GREY

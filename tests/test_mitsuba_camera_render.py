@@ -8,6 +8,7 @@ from render_scenes import box_room, lit_room, quad, use_render_variant
 
 from svlight.mitsuba.camera_render import render_camera, split_camera_film
 from svlight.mitsuba.errors import RenderError
+from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.sensors import pixel_directions, pose_frame
 
 W, H = 32, 24
@@ -50,7 +51,7 @@ def test_depth_albedo_and_normals_follow_the_conventions():
 def test_depth_is_zero_where_the_camera_sees_nothing():
     room = box_room(LO, HI, emission=(1, 1, 1))
     up = {**POSE, "target": [2.5, 5.0, 3.0]}  # looking up at the missing ceiling
-    out = render_camera(room, up, width=W, height=H, spp=4, seed=1, removed={3})
+    out = render_camera(room, up, width=W, height=H, spp=4, seed=1, lighting=Lighting(removed_shapes={3}))
     assert np.mean(out["depth"] == 0.0) > 0.5
     np.testing.assert_array_equal(out["normal"][out["depth"] == 0.0], 0.0)
 
@@ -58,8 +59,9 @@ def test_depth_is_zero_where_the_camera_sees_nothing():
 def test_emission_scale_is_linear_and_deterministic():
     room = lit_room(10.0)
     scale = np.ones(len(room.shapes))
-    once = render_camera(room, POSE, width=W, height=H, spp=8, seed=9, emission_scale=scale)
-    twice = render_camera(room, POSE, width=W, height=H, spp=8, seed=9, emission_scale=2.0 * scale)
+    once = render_camera(room, POSE, width=W, height=H, spp=8, seed=9, lighting=Lighting(emitter_scales=scale))
+    twice = render_camera(room, POSE, width=W, height=H, spp=8, seed=9,
+                          lighting=Lighting(emitter_scales=2.0 * scale))
     np.testing.assert_allclose(twice["rgb"], 2.0 * once["rgb"], rtol=1e-5, atol=1e-7)
     np.testing.assert_array_equal(twice["depth"], once["depth"])
 

@@ -11,6 +11,7 @@ from render_scenes import use_render_variant
 from svlight.geometry.cubemap import latlong_directions, texel_directions
 from svlight.mitsuba.envmap import mitsuba_rows
 from svlight.mitsuba.probe_render import render_probe
+from svlight.mitsuba.lighting_spec import Environment, Lighting
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.scenes.record import SceneRecord
 
@@ -35,7 +36,8 @@ def _rot_y(deg):
 
 
 def _empty(environment):
-    return build_scene(SceneRecord("sky_only", "procedural", []), environment=environment)
+    sky = Environment.from_spec(environment)
+    return build_scene(SceneRecord("sky_only", "procedural", []), Lighting(environment=sky))
 
 
 def _eval(emitter, dirs):

@@ -19,6 +19,7 @@ from svlight.mitsuba.portal_emitter import (  # noqa: E402
     split_peaks,
     with_window_portals,
 )
+from svlight.mitsuba.lighting_spec import Environment, Lighting  # noqa: E402
 from svlight.mitsuba.scene_builder import build_scene  # noqa: E402
 from svlight.mitsuba.sensors import cubemap_sensor  # noqa: E402
 from svlight.scenes.record import Room, SceneRecord  # noqa: E402
@@ -50,12 +51,12 @@ def window_room() -> SceneRecord:
     return SceneRecord("window_room", "procedural", shapes, rooms=[Room(0, "room", LO, HI)])
 
 
-def sky_with_sun(h: int = 32) -> dict:
+def sky_with_sun(h: int = 32) -> Environment:
     """A latlong sky of radiance 1 with a small bright patch seen through the window from the room."""
     data = np.ones((h, 2 * h, 3), np.float32)
     row, col = int(h * 75 / 180), 2 * h // 4 + 1  # ~15° above the horizon, towards +X
     data[row - 1 : row + 1, col - 1 : col + 1] = 200.0
-    return {"type": "latlong", "data": data}
+    return Environment(kind="latlong", data=data)
 
 
 PROBE = (np.array([2.2, 1.1, 1.4]), np.eye(3))
@@ -64,8 +65,8 @@ PROBE = (np.array([2.2, 1.1, 1.4]), np.eye(3))
 def _face_renders(record, environment, integrator: str, portals: bool, seeds, n=6, spp=64) -> np.ndarray:
     """[seeds, 6 faces, pixels]: per-seed probe renders of ``record``, channels averaged."""
     sensor = cubemap_sensor(*PROBE, n, spp)
-    scene = build_scene(record, environment=environment, integrator=integrator_dict(integrator), sensors=[sensor],
-                        portals=portals)
+    scene = build_scene(record, Lighting(environment=environment, portals=portals), integrator_dict(integrator),
+                        [sensor])
     imgs = np.stack([np.array(mi.render(scene, spp=spp, seed=s), dtype=np.float64)[..., :3].mean(-1) for s in seeds])
     return imgs.reshape(len(seeds), n, 6, n).transpose(0, 2, 1, 3).reshape(len(seeds), 6, n * n)
 
@@ -79,12 +80,12 @@ def _assert_faces_agree(a: np.ndarray, b: np.ndarray) -> None:
 
 
 def test_builder_wraps_the_environment_only_with_windows() -> None:
-    env = {"type": "constant", "radiance": (1.0, 1.0, 1.0)}
-    scene = build_scene(window_room(), environment=env, portals=True)
+    env = Environment(kind="constant", radiance=(1.0, 1.0, 1.0))
+    scene = build_scene(window_room(), Lighting(environment=env, portals=True))
     assert any(is_portal_environment(e) for e in scene.emitters())
     no_windows = SceneRecord("x", "procedural", window_room().shapes[:5])
     assert with_window_portals({"type": "constant"}, no_windows) == {"type": "constant"}
-    assert not any(is_portal_environment(e) for e in build_scene(window_room(), environment=env).emitters())
+    assert not any(is_portal_environment(e) for e in build_scene(window_room(), Lighting(environment=env)).emitters())
 
 
 def test_environment_share_follows_the_power_in_a_sun() -> None:
@@ -92,7 +93,7 @@ def test_environment_share_follows_the_power_in_a_sun() -> None:
 
     flat = mi.load_dict({"type": "constant"})
     sunny = mi.load_dict(environment_emitter_dict(sky_with_sun()))
-    data = sky_with_sun()["data"]
+    data = sky_with_sun().data
     sun_power = (data > 1).any(-1).sum() * 199.0  # the patch's excess over the sky, per texel
     # Solid angles differ per row; near the horizon they are about equal, so the pixel ratio holds.
     expected = sun_power / (sun_power + data.shape[0] * data.shape[1])
@@ -103,7 +104,7 @@ def test_environment_share_follows_the_power_in_a_sun() -> None:
     assert abs(share - expected) < 0.1, (share, expected)
     kept = np.asarray(peaks["bitmap"])
     assert kept.max() == 200.0 and np.count_nonzero(kept[..., 0]) <= 4 * 3  # the patch (re-gridded rows)
-    assert split_peaks(environment_emitter_dict({"type": "constant", "radiance": (1, 1, 1)})) == (None, 0.0)
+    assert split_peaks(environment_emitter_dict(Environment(kind="constant", radiance=(1.0, 1.0, 1.0)))) == (None, 0.0)
 
 
 def test_sampled_directions_carry_the_density_pdf_direction_reports() -> None:
@@ -133,7 +134,7 @@ def test_sampled_directions_carry_the_density_pdf_direction_reports() -> None:
 
 @pytest.mark.parametrize("sky", ["constant", "sun"])
 def test_path_with_portals_agrees_with_path_without_per_probe_face(sky: str) -> None:
-    env = {"type": "constant", "radiance": (1.0, 1.0, 1.0)} if sky == "constant" else sky_with_sun()
+    env = Environment(kind="constant", radiance=(1.0, 1.0, 1.0)) if sky == "constant" else sky_with_sun()
     record = window_room()
     plain = _face_renders(record, env, "path", False, range(10))
     portal = _face_renders(record, env, "path", True, range(100, 110))
@@ -141,7 +142,7 @@ def test_path_with_portals_agrees_with_path_without_per_probe_face(sky: str) -> 
 
 
 def test_portals_lower_the_noise_of_a_sky_lit_room() -> None:
-    env = {"type": "constant", "radiance": (1.0, 1.0, 1.0)}
+    env = Environment(kind="constant", radiance=(1.0, 1.0, 1.0))
     record = window_room()
     plain = _face_renders(record, env, "path", False, range(6))
     portal = _face_renders(record, env, "path", True, range(6))

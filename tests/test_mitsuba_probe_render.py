@@ -9,6 +9,7 @@ from render_scenes import box_room, lit_room, tilted_frame, use_render_variant
 
 from svlight.geometry.cubemap import texel_directions, texel_solid_angles
 from svlight.mitsuba.errors import RenderError
+from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.probe_render import (probe_depth, render_cubemap, render_cubemap_adaptive, render_probe,
                                          render_probes, render_probes_adaptive)
 from svlight.mitsuba.scene_builder import build_scene
@@ -55,7 +56,7 @@ def test_depth_probe_matches_box_distances_per_texel():
 def test_depth_misses_get_the_far_value():
     """Without the ceiling (shape 3) every upward texel sees nothing."""
     p = np.array([2.0, 1.0, 1.5])
-    depth = probe_depth(build_scene(box_room(LO, HI), removed={3}), p, np.eye(3), n=8, far=33.0)
+    depth = probe_depth(build_scene(box_room(LO, HI), Lighting(removed_shapes={3})), p, np.eye(3), n=8, far=33.0)
     up = (texel_directions(8) @ np.eye(3))[..., 1]
     expected = _box_distances(p, texel_directions(8))
     ceiling = (HI[1] - p[1]) / np.where(up > 0, up, 1.0)

@@ -10,6 +10,7 @@ mi = pytest.importorskip("mitsuba")
 from render_scenes import use_render_variant  # noqa: E402
 
 from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.mitsuba.lighting_spec import Environment, Lighting  # noqa: E402
 from svlight.mitsuba.scene_builder import (build_scene, material_bsdf_dict, shape_id,  # noqa: E402
                                           shape_index_from_id)
 from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
@@ -18,7 +19,7 @@ from svlight.scenes.record import MATERIAL_KINDS, Material, SceneRecord, Shape, 
 SQUARE = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)  # facing +z
 FACES = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
 UV = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)  # v up, as OBJ
-SKY = {"type": "constant", "radiance": [1.0, 1.0, 1.0]}
+SKY = Lighting(environment=Environment(kind="constant", radiance=(1.0, 1.0, 1.0)))
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -75,7 +76,7 @@ def test_tinted_texture_albedo_is_tint_times_linear_mean() -> None:
                                           material=Material(base_color=tint, base_color_texture=tex.key))])
     rec.add_texture(tex)
     pose = {**_front(1.0), "fov_deg": 90.0}  # exactly the square
-    albedo = render_camera(rec, pose, width=32, height=32, spp=1, aov_spp=64, environment=SKY)["albedo"]
+    albedo = render_camera(rec, pose, width=32, height=32, spp=1, aov_spp=64, lighting=SKY)["albedo"]
     np.testing.assert_allclose(albedo.reshape(-1, 3).mean(axis=0), np.array(tint) * tex.linear_mean(), rtol=0.02)
 
 
@@ -87,9 +88,9 @@ def test_every_material_kind_builds_and_renders(kind: str) -> None:
         d = material_bsdf_dict(m)
         assert (d["type"] == "mask") == (opacity < 1)
         rec = SceneRecord("m", "mesh", [Shape("board", "wall", SQUARE, FACES, material=m)])
-        rgb = render_camera(rec, _front(), width=8, height=8, spp=4, aov_spp=1, environment=SKY)["rgb"]
+        rgb = render_camera(rec, _front(), width=8, height=8, spp=4, aov_spp=1, lighting=SKY)["rgb"]
         assert np.all(np.isfinite(rgb)) and rgb.max() > 0
     # A white diffuse in a white sky reflects exactly the sky: the diffuse mapping is energy-true.
     white = SceneRecord("w", "mesh", [Shape("board", "wall", SQUARE, FACES, material=Material(base_color=(1, 1, 1)))])
-    rgb = render_camera(white, _front(), width=8, height=8, spp=64, aov_spp=1, environment=SKY, max_depth=2)["rgb"]
+    rgb = render_camera(white, _front(), width=8, height=8, spp=64, aov_spp=1, lighting=SKY, max_depth=2)["rgb"]
     assert rgb[2:6, 2:6].mean() == pytest.approx(1.0, rel=0.02)

@@ -7,6 +7,7 @@ import pytest
 from render_scenes import box_room, use_render_variant
 
 from svlight.placement.viewpoints import rejection_reason, sample_viewpoints, view_figures
+from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.scene_builder import build_scene
 
 
@@ -57,7 +58,7 @@ def test_one_surface_filling_the_view_is_rejected_and_named():
 def test_a_view_mostly_out_of_a_window_is_rejected():
     room = box_room((0, 0, 0), (6.0, 2.7, 5.0))
     pose = {"origin": [3.0, 1.35, 3.5], "target": [3.0, 1.35, 0.0], "up": [0, 1, 0], "fov_deg": 70.0}
-    fig = view_figures(build_scene(room, removed={4}), pose, 640, 480, 16)  # the -Z wall is gone
+    fig = view_figures(build_scene(room, Lighting(removed_shapes={4})), pose, 640, 480, 16)  # the -Z wall is gone
     assert 0.0 < fig["hit_fraction"] < 0.5
     assert rejection_reason(fig, 0.5, 0.7).startswith("the view is mostly outside (")
 

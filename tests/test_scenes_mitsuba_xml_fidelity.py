@@ -20,6 +20,7 @@ from xml_scenes import (CAMERA, FOV_DEG, HEIGHT, MIRRORED_EMITTERS, ROOM_HALF, R
                         texture_pixels, write_room)
 
 from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.mitsuba.lighting_spec import Environment, Lighting  # noqa: E402
 from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
 from svlight.scenes.mitsuba_xml import load_xml_house  # noqa: E402
 from svlight.scenes.record import Texture  # noqa: E402
@@ -120,8 +121,8 @@ def test_albedo_aov_over_the_textured_floor_is_the_texture_linear_mean(room) -> 
     others = [i for i in range(len(rec.shapes)) if i != floor]
     # Straight down from ROOM_HALF above the floor with a 90° view: the image is exactly the floor.
     pose = {"origin": [0.0, ROOM_HALF, 0.0], "target": [0.0, 0.0, 0.0], "up": [0.0, 0.0, -1.0], "fov_deg": 90.0}
-    out = render_camera(rec, pose, width=32, height=32, spp=1, aov_spp=64, removed=others,
-                        environment={"type": "constant", "radiance": [1.0, 1.0, 1.0]})
+    sky_only = Lighting(removed_shapes=others, environment=Environment(kind="constant", radiance=(1.0, 1.0, 1.0)))
+    out = render_camera(rec, pose, width=32, height=32, spp=1, aov_spp=64, lighting=sky_only)
     expected = np.array(Texture.from_pixels(texture_pixels()).linear_mean())
     np.testing.assert_allclose(out["albedo"].reshape(-1, 3).mean(axis=0), expected, rtol=0.02)
     raw_mean = texture_pixels().reshape(-1, 3).mean(axis=0) / 255.0  # what an undecoded texture would give

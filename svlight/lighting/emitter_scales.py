@@ -14,8 +14,6 @@ Removing an erroneous emitter is meant as dropping its emission (scale 0), not i
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from svlight.scenes.record import SceneRecord, Shape
@@ -36,16 +34,6 @@ def rescale_emitters(
         if shape.is_emitter:
             scale[i] = rng.uniform(low, high)
     return scale
-
-
-def scaled_environment(environment: dict[str, Any], factor: float) -> dict[str, Any]:
-    """An environment spec with its radiance multiplied by ``factor`` (``constant`` has no ``scale``)."""
-    env = dict(environment)
-    if env.get("type") == "constant":
-        env["radiance"] = [float(c) * factor for c in env["radiance"]]
-    else:
-        env["scale"] = float(env.get("scale", 1.0)) * factor
-    return env
 
 
 def mesh_area(shape: Shape) -> float:

@@ -6,10 +6,10 @@ e = 300 their camera images have a median linear luminance of about 0.18 (middle
 whatever units its author chose, so before e ~ U[100, 500] is applied a cheap *pilot* measures the
 scene with its final sky: a few low-resolution, low-spp path-traced views (the source's own
 viewpoints that the cameras stage keeps first, then views sampled on the walkable floor by the same
-scaled floor rules), lit by its emitters at scale 1 and by its final sky: its own sky at scale 1, or
-the pool panorama drawn for it at ``lights.window_scale / REFERENCE_E`` (the panorama's weight
-against emitters at the reference e). The median over views of each view's median luminance, M,
-gives the factor ``REFERENCE_MEDIAN / M`` applied to emitters and sky alike (the panorama's
+scaled floor rules), lit by its emitters at scale 1 and by its final sky (``pilot_lighting``): its
+own sky at scale 1, or the pool panorama drawn for it at ``lights.window_scale / REFERENCE_E`` (the
+panorama's weight against emitters at the reference e; ``svlight.lighting.value.window_sky_scale``).
+The median over views of each view's median luminance, M, gives the factor ``REFERENCE_MEDIAN / M`` applied to emitters and sky alike (the panorama's
 ``window_scale`` included), so that at e = REFERENCE_E the median image is middle grey whatever lights it.
 
 The sky: an opening is where rays from the pilot views leave the scene. An own sky is replaced by
@@ -33,6 +33,7 @@ from svlight.mitsuba.raycast import cast_rays
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import mitsuba_seed, pose_sensor
 from svlight.imaging.tonemap import MIDDLE_GREY, luminance
+from svlight.lighting.value import Environment, Lighting
 from svlight.scenes.record import SceneRecord
 
 REFERENCE_E = 300.0
@@ -109,27 +110,25 @@ def survey(record: SceneRecord, rng: np.random.Generator, views: int = 4, rules:
     return Pilot(poses, openings_fraction=openings_fraction(geometry, [p["origin"] for p in poses]))
 
 
-def render_pilot(record: SceneRecord, pilot: Pilot, *, width: int = 64, spp: int = 16, seed: int = 0,
-                 removed: Iterable[int] = (), environment: dict[str, Any] | None = None) -> Pilot:
-    """Fill ``pilot.per_view_median``: its views at scale 1 (``removed`` emitters off), with ``environment``."""
+def pilot_lighting(removed_emitters: Iterable[int] = (), sky: Environment | None = None) -> Lighting:
+    """What the pilot renders with: every emitter at scale 1 but the removed ones, and the final ``sky``
+    (a pool panorama at ``window_sky_scale(window_scale, emitters_at=REFERENCE_E)``, or the source's own)."""
+    return Lighting(removed_emitters=frozenset(removed_emitters), environment=sky)
+
+
+def render_pilot(record: SceneRecord, pilot: Pilot, lighting: Lighting = Lighting(), *, width: int = 64,
+                 spp: int = 16, seed: int = 0) -> Pilot:
+    """Fill ``pilot.per_view_median``: its views lit by ``lighting`` (``pilot_lighting``)."""
     pilot.per_view_median = []
     if not pilot.poses:
         return pilot
     height = max(1, width * 3 // 4)
-    scale = np.ones(len(record.shapes))
-    scale[list(removed)] = 0.0
-    scene = build_scene(record, emission_scale=scale, environment=environment,
+    scene = build_scene(record, lighting,
                         sensors=[pose_sensor(p, width, height, spp, seed + i) for i, p in enumerate(pilot.poses)])
     for i in range(len(pilot.poses)):
         rgb = np.asarray(mi.render(scene, sensor=i, seed=mitsuba_seed(seed + i), spp=spp), np.float64)[..., :3]
         pilot.per_view_median.append(float(np.median(luminance(rgb))))
     return pilot
-
-
-def pool_environment(latlong: np.ndarray, rotation_deg: float, window_scale: float) -> dict[str, Any]:
-    """A pool panorama as the pilot sees it: ``window_scale`` relative to emitters at ``REFERENCE_E``."""
-    return {"type": "latlong", "data": latlong, "rotation_deg": float(rotation_deg),
-            "scale": float(window_scale) / REFERENCE_E}
 
 
 def normalisation_factor(median_luminance: float, reference: float = REFERENCE_MEDIAN) -> float:

@@ -10,7 +10,7 @@ render_camera stage runs on the RGB image.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import mitsuba as mi
@@ -18,7 +18,8 @@ import numpy as np
 
 from svlight.mitsuba.integrators import CAMERA_AOVS, integrator_dict
 from svlight.mitsuba.errors import check_finite
-from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.lighting_spec import Lighting
+from svlight.mitsuba.scene_builder import NO_CHANGE, build_scene
 from svlight.mitsuba.sensors import expand_seeds, mitsuba_seed, pixel_directions, pose_frame, pose_sensor
 from svlight.scenes.record import SceneRecord
 
@@ -57,21 +58,13 @@ def render_cameras(
     seed: int | Sequence[int] = 0,
     integrator: str = "path",
     max_depth: int = -1,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
+    lighting: Lighting = NO_CHANGE,
     aov_spp: int = DEFAULT_AOV_SPP,
 ) -> list[dict[str, np.ndarray]]:
     """Render several poses of one scene (loaded once); see ``render_camera``."""
     seeds = expand_seeds(seed, len(poses))
-    scene = build_scene(
-        record,
-        emission_scale=emission_scale,
-        removed=removed,
-        environment=environment,
-        integrator=integrator_dict(integrator, max_depth),
-        sensors=[pose_sensor(p, width, height, spp, s) for p, s in zip(poses, seeds)],
-    )
+    scene = build_scene(record, lighting, integrator_dict(integrator, max_depth),
+                        [pose_sensor(p, width, height, spp, s) for p, s in zip(poses, seeds)])
     aov = mi.load_dict({"type": "aov", "aovs": CAMERA_AOVS})
     results = []
     for i, (pose, s) in enumerate(zip(poses, seeds)):
@@ -92,12 +85,10 @@ def render_camera(
     seed: int = 0,
     integrator: str = "path",
     max_depth: int = -1,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
+    lighting: Lighting = NO_CHANGE,
     aov_spp: int = DEFAULT_AOV_SPP,
 ) -> dict[str, np.ndarray]:
-    """HDR render of one pose ``{"origin", "target", "up", "fov_deg" (horizontal)}``.
+    """HDR render of one pose ``{"origin", "target", "up", "fov_deg" (horizontal)}`` lit by ``lighting``.
 
     Returns float32 ``rgb [H,W,3]``, ``albedo [H,W,3]``, ``depth [H,W]`` (ray distance in m,
     0 on a miss; a pixel average, so edges against windows blend), ``normal [H,W,3]``
@@ -114,8 +105,6 @@ def render_camera(
         seed=seed,
         integrator=integrator,
         max_depth=max_depth,
-        emission_scale=emission_scale,
-        removed=removed,
-        environment=environment,
+        lighting=lighting,
         aov_spp=aov_spp,
     )[0]

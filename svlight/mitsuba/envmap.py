@@ -10,9 +10,9 @@ stretch it vertically by up to half a pixel, so ``mitsuba_rows`` re-grids it ont
 rows at θ = π i/(2H): odd rows are the original pixels, even rows the midpoints between
 them. Mitsuba's bilinear lookup then returns every pixel exactly at its centre direction.
 
-Rotation: ``rotation_deg`` turns the panorama about +Y by the right-hand rule (seen from
-above, counter-clockwise): what the panorama shows along direction d appears in the world
-along R_y(rotation_deg) d, e.g. +X moves to -Z for 90°.
+Rotation: an ``Environment``'s ``rotation_deg`` turns the panorama about +Y by the right-hand
+rule (seen from above, counter-clockwise): what the panorama shows along direction d appears in
+the world along R_y(rotation_deg) d, e.g. +X moves to -Z for 90°.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
+from svlight.mitsuba.lighting_spec import Environment
 from svlight.mitsuba.panorama import read_hdr
 
 
@@ -41,11 +42,11 @@ def rotation_about_up(rotation_deg: float) -> mi.ScalarTransform4f:
     return mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], float(rotation_deg))
 
 
-def _to_world(environment: dict[str, Any]) -> mi.ScalarTransform4f:
-    """A spec's ``to_world`` 4x4 (world frame, from an ingested source) or its ``rotation_deg``."""
-    if environment.get("to_world") is not None:
-        return mi.ScalarTransform4f(np.asarray(environment["to_world"], np.float64).reshape(4, 4))
-    return rotation_about_up(environment.get("rotation_deg", 0.0))
+def _to_world(environment: Environment) -> mi.ScalarTransform4f:
+    """The sky's ``to_world`` 4x4 (world frame, from an ingested source) or its ``rotation_deg``."""
+    if environment.to_world is not None:
+        return mi.ScalarTransform4f(np.asarray(environment.to_world, np.float64).reshape(4, 4))
+    return rotation_about_up(environment.rotation_deg)
 
 
 def _latlong_emitter(data: np.ndarray, scale: float, to_world: mi.ScalarTransform4f) -> dict[str, Any]:
@@ -62,21 +63,24 @@ def _latlong_emitter(data: np.ndarray, scale: float, to_world: mi.ScalarTransfor
     }
 
 
-def environment_emitter_dict(environment: dict[str, Any]) -> dict[str, Any]:
-    """Mitsuba emitter dict for an environment spec.
+def environment_emitter_dict(environment: Environment) -> dict[str, Any]:
+    """Mitsuba emitter dict for a sky (``svlight.mitsuba.lighting_spec.Environment``).
 
-    Specs: ``{"type": "latlong", "data": [H, W, 3] float, "rotation_deg": 0.0, "scale": 1.0}``;
-    ``{"type": "envmap", "filename": EXR/HDR path, "scale", "to_world": 4x4}`` and
-    ``{"type": "constant", "radiance": (r, g, b)}`` as ingested from Mitsuba XML sources.
+    Kinds: ``latlong`` (``data`` [H, W, 3] float, ``rotation_deg`` or ``to_world``, ``scale``);
+    ``envmap`` (``path`` to an EXR/HDR file) and ``constant`` (``radiance`` times ``scale``), as
+    ingested from Mitsuba XML sources.
     """
-    kind = environment.get("type")
+    kind = environment.kind
     if kind == "constant":
-        return {"type": "constant", "radiance": {"type": "rgb", "value": [float(c) for c in environment["radiance"]]}}
-    if kind == "latlong":
-        return _latlong_emitter(environment["data"], environment.get("scale", 1.0), _to_world(environment))
-    if kind == "envmap" and environment.get("filename"):
-        data = read_hdr(environment["filename"])
-        return _latlong_emitter(data, environment.get("scale", 1.0), _to_world(environment))
+        if environment.radiance is None:
+            raise ValueError("constant environment without a radiance")
+        value = [float(c) * environment.scale for c in environment.radiance]
+        return {"type": "constant", "radiance": {"type": "rgb", "value": value}}
+    if kind == "latlong" and environment.data is not None:
+        return _latlong_emitter(environment.data, environment.scale, _to_world(environment))
+    if kind == "envmap" and environment.path:
+        data = read_hdr(environment.path)
+        return _latlong_emitter(data, environment.scale, _to_world(environment))
     raise ValueError(
         f"unsupported environment {kind!r}: expected 'latlong' (data), 'envmap' (filename) or 'constant' (radiance)"
     )

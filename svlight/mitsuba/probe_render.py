@@ -14,9 +14,8 @@ the rounds.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import mitsuba as mi
 import numpy as np
@@ -25,7 +24,8 @@ from svlight.geometry.cubemap import texel_directions
 from svlight.mitsuba.errors import check_finite
 from svlight.mitsuba.integrators import integrator_dict
 from svlight.mitsuba.raycast import cast_rays
-from svlight.mitsuba.scene_builder import build_scene
+from svlight.mitsuba.lighting_spec import Lighting
+from svlight.mitsuba.scene_builder import NO_CHANGE, build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
 from svlight.sh.convergence import StopRule, round_seed
 from svlight.scenes.record import SceneRecord
@@ -99,17 +99,9 @@ def render_cubemap_adaptive(
 
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
-                 seeds: Sequence[int], integrator: str, max_depth: int, emission_scale: np.ndarray | None,
-                 removed: Iterable[int], environment: dict[str, Any] | None, portals: bool = False) -> mi.Scene:
-    return build_scene(
-        record,
-        emission_scale=emission_scale,
-        removed=removed,
-        environment=environment,
-        integrator=integrator_dict(integrator, max_depth),
-        sensors=[cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)],
-        portals=portals,
-    )
+                 seeds: Sequence[int], integrator: str, max_depth: int, lighting: Lighting) -> mi.Scene:
+    return build_scene(record, lighting, integrator_dict(integrator, max_depth),
+                       [cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)])
 
 
 def render_probes(
@@ -122,20 +114,16 @@ def render_probes(
     integrator: str = "path",
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
-    portals: bool = False,
+    lighting: Lighting = NO_CHANGE,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """All probes of one image from a single scene load: ``[(light, depth), ...]`` in ``probes`` order.
 
     ``probes`` holds (position, frame) pairs; ``seed`` is one seed per probe, or an int
-    from which probe i gets ``seed + i``. ``portals``: sample the environment through the
+    from which probe i gets ``seed + i``. ``lighting.portals``: sample the environment through the
     record's windows (``svlight.mitsuba.portal_emitter``; same expectation, less noise in window-lit rooms).
     """
     seeds = expand_seeds(seed, len(probes))
-    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, emission_scale, removed, environment,
-                         portals)
+    scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, lighting)
     return [
         (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
         for i, ((p, f), s) in enumerate(zip(probes, seeds))
@@ -152,15 +140,11 @@ def render_probes_adaptive(
     integrator: str = "path",
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
-    portals: bool = False,
+    lighting: Lighting = NO_CHANGE,
 ) -> list[tuple[AdaptiveLight, np.ndarray]]:
     """Like ``render_probes``, each light sampled until ``rule`` stops it: ``[(AdaptiveLight, depth), ...]``."""
     seeds = expand_seeds(seed, len(probes))
-    scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, emission_scale, removed,
-                         environment, portals)
+    scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, lighting)
     return [
         (render_cubemap_adaptive(scene, i, s, rule), probe_depth(scene, p, f, n, far))
         for i, ((p, f), s) in enumerate(zip(probes, seeds))

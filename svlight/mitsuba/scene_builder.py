@@ -2,8 +2,8 @@
 
 Every shape becomes an ``mi.Mesh`` (with the record's shading normals and UVs when it has
 them) and a BSDF from its ``Material`` (``material_bsdf_dict``), or a two-sided diffuse of
-its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale)
-also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
+its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale of the
+``Lighting``, ``svlight.mitsuba.lighting_spec``) also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
 of the shading normal, which is the face normal (counter-clockwise winding seen from the
 lit side) unless the mesh has vertex normals. A shape with ``emitter_two_sided`` gets a
 second, reversed copy ``BACK_OFFSET_M`` behind it that emits the other way (Mitsuba has no
@@ -29,12 +29,14 @@ import mitsuba as mi
 import numpy as np
 
 from svlight.mitsuba.envmap import environment_emitter_dict
+from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.portal_emitter import with_window_portals
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture
 
 _SHAPE_PREFIX = "shape_"
 _BACK_SUFFIX = "_back"
 BACK_OFFSET_M = 1e-3  # well above Mitsuba's ray epsilon at house scale, far below a pixel
+NO_CHANGE = Lighting()  # the record's emitters at scale 1, nothing removed, no sky
 
 
 def shape_id(index: int) -> str:
@@ -190,28 +192,21 @@ def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 def mitsuba_scene_dict(
     record: SceneRecord,
-    *,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
+    lighting: Lighting = NO_CHANGE,
     integrator: dict[str, Any] | None = None,
     sensors: Sequence[dict[str, Any]] = (),
-    portals: bool = False,
 ) -> dict[str, Any]:
-    """The ``mi.load_dict`` dict of a record: meshes, emitters, environment, integrator, sensors.
+    """The ``mi.load_dict`` dict of a record lit by ``lighting``: meshes, emitters, environment,
+    integrator, sensors.
 
-    ``portals``: the environment is sampled through the record's windows
-    (``svlight.mitsuba.portal_emitter``; unchanged without windows).
-
-    ``emission_scale`` multiplies each shape's emission (length = number of shapes);
-    ``removed`` shape indices are left out entirely; sensors keep their order
+    ``lighting`` (``svlight.mitsuba.lighting_spec.Lighting``): its emitter scales multiply each
+    shape's emission, removed emitters emit nothing, removed shapes are left out entirely, its
+    environment (if any) is the sky, sampled through the record's windows with ``portals``
+    (``svlight.mitsuba.portal_emitter``; unchanged without windows). Sensors keep their order
     (``mi.render(scene, sensor=i)`` renders ``sensors[i]``).
     """
-    n = len(record.shapes)
-    scale = np.ones(n) if emission_scale is None else np.asarray(emission_scale, np.float64).reshape(-1)
-    if len(scale) != n:
-        raise ValueError(f"emission_scale has {len(scale)} entries for {n} shapes")
-    dropped = set(int(i) for i in removed)
+    scale = lighting.shape_scales(len(record.shapes))
+    dropped = lighting.removed_shapes
     scene: dict[str, Any] = {"type": "scene", "integrator": integrator or {"type": "path", "max_depth": -1}}
     textures = TextureCache(record.textures) if record.textures else None
     for i, shape in enumerate(record.shapes):
@@ -221,10 +216,11 @@ def mitsuba_scene_dict(
         scene[shape_id(i)] = shape_mesh(i, shape, emission, textures)
         if shape.emitter_two_sided and np.max(emission) > 0.0:
             scene[shape_id(i) + _BACK_SUFFIX] = shape_mesh(i, shape, emission, textures, back=True)
-    if environment is not None:
-        scene["environment"] = environment_emitter_dict(environment)
-        if portals:
-            scene["environment"] = with_window_portals(scene["environment"], record, dropped)
+    if lighting.environment is not None:
+        scene["environment"] = environment_emitter_dict(lighting.environment)
+        if lighting.portals:
+            scene["environment"] = with_window_portals(scene["environment"], record, dropped,
+                                                       lighting.portal_env_fraction)
     for j, sensor in enumerate(sensors):
         scene[f"sensor_{j:03d}"] = sensor
     return scene
@@ -232,22 +228,13 @@ def mitsuba_scene_dict(
 
 def build_scene(
     record: SceneRecord,
-    *,
-    emission_scale: np.ndarray | None = None,
-    removed: Iterable[int] = (),
-    environment: dict[str, Any] | None = None,
+    lighting: Lighting = NO_CHANGE,
     integrator: dict[str, Any] | None = None,
     sensors: Sequence[dict[str, Any]] = (),
-    portals: bool = False,
 ) -> mi.Scene:
-    """Load ``mitsuba_scene_dict(...)`` with ``optimize=False`` (bit-identical renders)."""
-    d = mitsuba_scene_dict(
-        record,
-        emission_scale=emission_scale,
-        removed=removed,
-        environment=environment,
-        integrator=integrator,
-        sensors=sensors,
-        portals=portals,
-    )
-    return mi.load_dict(d, optimize=False)
+    """Load ``mitsuba_scene_dict(...)`` with ``optimize=False`` (bit-identical renders).
+
+    ``build_scene(record)`` is the record's geometry with its emitters at scale 1 and no sky (ray
+    casting, placement).
+    """
+    return mi.load_dict(mitsuba_scene_dict(record, lighting, integrator, sensors), optimize=False)

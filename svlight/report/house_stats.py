@@ -112,10 +112,12 @@ def _views(record: SceneRecord, cfg: Any, rng: np.random.Generator, width: int, 
     if luminance is not None and poses:
         from svlight.mitsuba.camera_render import render_camera
         from svlight.imaging.tonemap import exposure_stats
+        from svlight.lighting.value import Lighting
 
         w, spp = luminance
         scale = np.where([s.is_emitter for s in record.shapes], E_MID, 1.0)
-        rgb = render_camera(record, poses[0], width=w, height=w * 3 // 4, spp=spp, emission_scale=scale)["rgb"]
+        rgb = render_camera(record, poses[0], width=w, height=w * 3 // 4, spp=spp,
+                            lighting=Lighting(emitter_scales=scale))["rgb"]
         lum = exposure_stats(rgb)["median_luminance"]
     return {"views": views, "rejections": dict(reasons), "median_luminance": lum}
 

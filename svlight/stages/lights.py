@@ -29,6 +29,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.lighting.emitter_scales import erroneous_emitters, rescale_emitters
+    from svlight.lighting.value import window_sky_scale
 
     cfg = ctx.config.lights
     record = load_record(ctx, ctx.params["ingest_key"])
@@ -43,7 +44,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     factor = calibration["factor"]
     scale[[i for i, s in enumerate(record.shapes) if s.is_emitter]] *= factor
     # The panorama through windows/openings is measured by the pilot too, so it takes the factor as well.
-    window_scale = cfg.window_scale * factor
+    window_scale = window_sky_scale(cfg.window_scale, factor)
     env_scale = 0.0
     if calibration["sky"] == "own":  # the sky is one more light: f times its own e
         env_scale = factor * float(ctx.rng.uniform(*cfg.scale_range))
@@ -52,6 +53,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     if not emitters and calibration["sky"] == "none":
         raise Rejected(f"no light left: {len(removed_idx)} erroneous emitter(s) removed, "
                        f"{n_windows} window(s), {len(pool)} panorama(s) in the pool")
+    # The layout svlight.lighting.value.lighting_from_unit reads back into the renders' Lighting.
     ctx.write_arrays({"emission_scale": scale.astype(np.float32)},
                      {"rotation_deg": rotation, "removed_emitters": removed_idx, "window_scale": window_scale,
                       "panorama_key": pano_key, "environment_scale": env_scale, "calibration": calibration},
@@ -83,7 +85,8 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
     (the e draws come first, so they stay what they were without normalisation).
     """
     from svlight.lighting.normalisation import (
-        Pilot, choose_sky, describe, normalisation_factor, pool_environment, render_pilot, survey)
+        REFERENCE_E, Pilot, choose_sky, describe, normalisation_factor, pilot_lighting, render_pilot, survey)
+    from svlight.lighting.value import own_sky, pool_sky, window_sky_scale
 
     cfg = ctx.config.lights
     has_sky = record.environment is not None
@@ -116,13 +119,14 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
     # window_scale relative to emitters at the reference e; the one factor then scales emitters and sky.
     environment, panorama = None, None
     if sky == "own":
-        environment = record.environment
+        environment = own_sky(record)
     elif sky == "pool":
         panorama = draw_panorama()
         latlong = ctx.read_arrays("panoramas", panorama[1], ["latlong"])["latlong"]
-        environment = pool_environment(latlong, panorama[2], cfg.window_scale)
-    render_pilot(record, probe, width=cfg.pilot_width, spp=cfg.pilot_spp, seed=ctx.seed("pilot-render"),
-                 removed=removed, environment=environment)
+        environment = pool_sky(panorama[1], latlong, panorama[2],
+                               window_sky_scale(cfg.window_scale, emitters_at=REFERENCE_E))
+    render_pilot(record, probe, pilot_lighting(removed, environment), width=cfg.pilot_width, spp=cfg.pilot_spp,
+                 seed=ctx.seed("pilot-render"))
     factor = normalisation_factor(probe.median_luminance)
     out = describe(probe, factor, sky, why, cfg.pilot_spp, cfg.pilot_width)
     if panorama is not None:

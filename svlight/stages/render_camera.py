@@ -47,8 +47,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     t0 = time.perf_counter()
     out = render_camera(inputs.record, ctx.params["pose"], width=cfg.width, height=cfg.height, spp=cfg.spp,
                         seed=ctx.seed("camera"), integrator=cfg.integrator, max_depth=cfg.max_depth,
-                        emission_scale=inputs.emission_scale, removed=inputs.removed,
-                        environment=inputs.environment, aov_spp=cfg.aov_spp)
+                        lighting=inputs.lighting, aov_spp=cfg.aov_spp)
     seconds = time.perf_counter() - t0
     arrays = {"albedo": out["albedo"].astype(np.float16)[None], "depth": out["depth"].astype(np.float32)[None],
               "normal": out["normal"].astype(np.float16)[None]}

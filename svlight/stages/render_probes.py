@@ -47,8 +47,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     probes = [(np.asarray(pos, np.float64), frame) for _, pos in ctx.params["probes"]]
     seeds = [ctx.seed("probe", pid) for pid, _ in ctx.params["probes"]]
     scene_args = dict(n=cfg.face_size, seed=seeds, integrator=cfg.integrator, max_depth=cfg.max_depth,
-                      far=cfg.far_m, emission_scale=inputs.emission_scale, removed=inputs.removed,
-                      environment=inputs.environment, portals=cfg.portals)
+                      far=cfg.far_m, lighting=inputs.lighting.with_portals(cfg.portals))
     t0 = time.perf_counter()
     if cfg.sampling == "adaptive":
         rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,

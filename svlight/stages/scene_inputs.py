@@ -6,19 +6,15 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
+from svlight.lighting.value import Lighting, lighting_from_unit
 from svlight.pipeline.stage import UnitContext
-from svlight.lighting.emitter_scales import scaled_environment
 from svlight.scenes.record import SceneRecord
 
 
 @dataclass
 class SceneInputs:
     record: SceneRecord
-    emission_scale: np.ndarray | None
-    removed: list[int]
-    environment: dict[str, Any] | None
+    lighting: Lighting
 
 
 def load_record(ctx: UnitContext, ingest_key: str) -> SceneRecord:
@@ -26,28 +22,26 @@ def load_record(ctx: UnitContext, ingest_key: str) -> SceneRecord:
     return SceneRecord.from_arrays(arrays, ctx.read_attrs("ingest", ingest_key))
 
 
+def load_lighting(ctx: UnitContext, lights_key: str, record: SceneRecord) -> Lighting:
+    """The ``Lighting`` lights unit ``lights_key`` stored for ``record`` (with the panorama it names)."""
+    scales = ctx.read_arrays("lights", lights_key, ["emission_scale"])["emission_scale"]
+    attrs = ctx.read_attrs("lights", lights_key)
+    latlong = None
+    if attrs.get("panorama_key"):
+        latlong = ctx.read_arrays("panoramas", attrs["panorama_key"], ["latlong"])["latlong"]
+    return lighting_from_unit(record, scales, attrs, latlong)
+
+
 def load_scene_inputs(ctx: UnitContext, keys: dict[str, str], geometry_only: bool = False) -> SceneInputs:
-    """The record plus, unless ``geometry_only``, the variant's emitter scales and panorama.
+    """The record plus, unless ``geometry_only``, the variant's ``Lighting``.
 
     ``keys`` names the upstream units: the ``ingest`` and ``lights`` keys (the lights unit
     names its panorama).
     """
     record = load_record(ctx, keys["ingest"])
     if geometry_only:
-        return SceneInputs(record, None, [], None)
-    lights = ctx.read_arrays("lights", keys["lights"])
-    attrs = ctx.read_attrs("lights", keys["lights"])
-    environment = None
-    if attrs.get("panorama_key"):
-        pano = ctx.read_arrays("panoramas", attrs["panorama_key"], ["latlong"])["latlong"]
-        environment = {"type": "latlong", "data": pano, "rotation_deg": float(attrs["rotation_deg"]),
-                       "scale": float(attrs.get("window_scale", 1.0))}
-    elif record.environment is not None:
-        environment = record.environment
-        if "environment_scale" in attrs:  # the lights stage's normalisation and e for the source's own sky
-            environment = scaled_environment(environment, float(attrs["environment_scale"]))
-    # Removed emitters carry a zero scale; their shapes stay in the scene.
-    return SceneInputs(record, lights["emission_scale"], [], environment)
+        return SceneInputs(record, Lighting())
+    return SceneInputs(record, load_lighting(ctx, keys["lights"], record))
 
 
 def pose_of(row: dict[str, Any]) -> dict[str, Any]:
