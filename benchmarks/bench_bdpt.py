@@ -34,6 +34,7 @@ def house_probe(integrator: dict, res: int, portals: bool, lamps: bool = True) -
     """A procedural house under a sunsky panorama (daylight scale 30 as the pipeline's default),
     probe at 1.2 m in the middle of a room with a window; ``lamps`` False: daylight only."""
     from svlight.mitsuba.panorama import sunsky_panorama
+    from svlight.mitsuba.lighting_spec import Environment, Lighting
     from svlight.mitsuba.scene_builder import build_scene
     from svlight.mitsuba.sensors import cubemap_sensor
     from svlight.scenes.procedural import generate_house
@@ -43,14 +44,9 @@ def house_probe(integrator: dict, res: int, portals: bool, lamps: bool = True) -
     room = record.rooms[next(s.room for s in record.shapes if s.is_window and s.room >= 0)]
     lo, hi = np.asarray(room.bbox_min), np.asarray(room.bbox_max)
     position = np.array([(lo[0] + hi[0]) / 2, 1.2, (lo[2] + hi[2]) / 2])
-    return build_scene(
-        record,
-        emission_scale=None if lamps else np.zeros(len(record.shapes)),
-        environment={"type": "latlong", "data": pano, "scale": 30.0},
-        integrator=integrator,
-        sensors=[cubemap_sensor(position, np.eye(3), res, 16)],
-        portals=portals,
-    )
+    lighting = Lighting(emitter_scales=None if lamps else np.zeros(len(record.shapes)),
+                        environment=Environment(kind="latlong", data=pano, scale=30.0), portals=portals)
+    return build_scene(record, lighting, integrator, [cubemap_sensor(position, np.eye(3), res, 16)])
 
 
 # name: (builder(integrator, res, portals), resolution, reference spp, window-lit)

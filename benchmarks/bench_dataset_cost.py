@@ -41,6 +41,7 @@ from svlight.pipeline.config_schema import CameraRenderConfig, LightsConfig, Pro
 from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.denoise import denoise
+from svlight.mitsuba.lighting_spec import Environment, Lighting
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
 from svlight.placement.probe_points import sample_probes
@@ -60,8 +61,7 @@ med = statistics.median
 @dataclass
 class House:
     record: object
-    scale: np.ndarray
-    env: dict
+    lighting: Lighting
     pose: dict
     probes: list
 
@@ -73,9 +73,10 @@ def make_house(h: int) -> House | None:
                             params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance))
     scale = np.where([s.is_emitter for s in record.shapes], rng.uniform(100.0, 500.0, len(record.shapes)), 1.0)
     pano, _ = sunsky_panorama(rng, 128, 256)
-    env = {"type": "latlong", "data": pano, "rotation_deg": float(rng.uniform(0, 360)),
-           "scale": LightsConfig().window_scale}
-    scene = build_scene(record, emission_scale=scale, environment=env)
+    env = Environment(kind="latlong", data=pano, rotation_deg=float(rng.uniform(0, 360)),
+                      scale=LightsConfig().window_scale)
+    lighting = Lighting(emitter_scales=scale, environment=env)
+    scene = build_scene(record, lighting)
     for room in record.rooms:
         for pose, _ in sample_viewpoints(scene, (room.bbox_min, room.bbox_max), rng, 20):
             if pose is None:
@@ -83,7 +84,7 @@ def make_house(h: int) -> House | None:
             probes = [np.array(s.position) for s in sample_probes(scene, pose, PAPER_W, PAPER_H, rng)
                       if s.status == "ok"]
             if len(probes) == 4:
-                return House(record, scale, env, pose, [(p, pose_frame(pose)) for p in probes])
+                return House(record, lighting, pose, [(p, pose_frame(pose)) for p in probes])
     return None
 
 
@@ -115,7 +116,7 @@ def sh_error(c: np.ndarray, ref: np.ndarray, lmax: int) -> float:
 
 def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref_spp: int, seed: int) -> dict:
     """Reference; (a) 512 spp raw; denoised renders at each of ``spps``: CPU-seconds and relative MSE."""
-    kw = dict(width=w, height=h, emission_scale=house.scale, environment=house.env)
+    kw = dict(width=w, height=h, lighting=house.lighting)
     ref = render_camera(house.record, house.pose, spp=ref_spp, seed=seed + 7, **kw)["rgb"]
     paper, cpu_a = cpu(lambda: render_camera(house.record, house.pose, spp=512, seed=seed, **kw))
     row = {"cpu_a": cpu_a, "err_a": rel_mse(paper["rgb"], ref), "denoised": {}}
@@ -134,8 +135,7 @@ def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref
 
 def probe_scene(house: House, face: int):
     sensors = [cubemap_sensor(p, f, face, 32, 0) for p, f in house.probes]
-    return build_scene(house.record, emission_scale=house.scale, environment=house.env,
-                       integrator={"type": "path", "max_depth": -1}, sensors=sensors), len(sensors)
+    return build_scene(house.record, house.lighting, {"type": "path", "max_depth": -1}, sensors), len(sensors)
 
 
 def reference(scene, i: int, ref_spp: int, seed: int):

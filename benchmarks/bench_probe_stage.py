@@ -45,8 +45,8 @@ def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
     inputs = load_scene_inputs(ctx, ctx.params["keys"])
     frame = pose_frame(ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"])
     sensors = [cubemap_sensor(np.asarray(p, float), frame, face, spp, i) for i, (_, p) in enumerate(ctx.params["probes"])]
-    scene = build_scene(inputs.record, emission_scale=inputs.emission_scale, environment=inputs.environment,
-                        integrator={"type": "path", "max_depth": -1}, sensors=sensors)
+    scene = build_scene(inputs.record, inputs.lighting.with_portals(ctx.config.probes.portals),
+                        {"type": "path", "max_depth": -1}, sensors)
     t0 = time.perf_counter()
     for i in range(len(sensors)):
         img = mi.render(scene, sensor=i, spp=spp, seed=i)

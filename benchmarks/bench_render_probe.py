@@ -30,6 +30,7 @@ import numpy as np
 from svlight.mitsuba.camera_render import DEFAULT_AOV_SPP
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.integrators import CAMERA_AOVS, integrator_dict
+from svlight.mitsuba.lighting_spec import Environment, Lighting
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_probe, render_probes
 from svlight.placement.probe_points import sample_probes
@@ -47,12 +48,12 @@ def bench_inputs():
     scale = np.where([s.is_emitter for s in record.shapes], 300.0, 1.0)
     rng = np.random.default_rng(0)
     pano, _ = sunsky_panorama(rng, 256, 512)
-    env = {"type": "latlong", "data": pano, "rotation_deg": 40.0}
-    scene = build_scene(record, emission_scale=scale, environment=env)
+    lighting = Lighting(emitter_scales=scale, environment=Environment(kind="latlong", data=pano, rotation_deg=40.0))
+    scene = build_scene(record, lighting)
     room = record.rooms[0]
     pose = next(p for p, _ in sample_viewpoints(scene, (room.bbox_min, room.bbox_max), rng, 50) if p is not None)
     probes = [np.array(s.position) for s in sample_probes(scene, pose, W, H, rng) if s.status == "ok"]
-    return record, scale, env, scene, pose, [(p, pose_frame(pose)) for p in probes]
+    return record, lighting, scene, pose, [(p, pose_frame(pose)) for p in probes]
 
 
 def timed(fn) -> tuple[float, float]:
@@ -73,14 +74,14 @@ def peak_rss_mib() -> float:
 def rss_child(which: str) -> None:
     """Subprocess body: one render at paper settings, then print its time and peak RSS."""
     activate(choose_variant())
-    record, scale, env, scene, pose, probes = bench_inputs()
+    record, lighting, scene, pose, probes = bench_inputs()
     if which == "probe":
         seconds, _ = timed(lambda: render_probe(scene, *probes[0], n=N, spp=1024, seed=1))
     else:
         from svlight.mitsuba.camera_render import render_camera
 
         seconds, _ = timed(lambda: render_camera(record, pose, width=W, height=H, spp=512, seed=1,
-                                                 emission_scale=scale, environment=env))
+                                                 lighting=lighting))
     print(f"{seconds:.3f} {peak_rss_mib():.1f}")
 
 
@@ -96,7 +97,7 @@ def main() -> None:
         return rss_child(args.rss_child)
     variant = activate(choose_variant())
     print(f"variant {variant}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start", flush=True)
-    record, scale, env, scene, pose, probes = bench_inputs()
+    record, lighting, scene, pose, probes = bench_inputs()
     print(f"scene: {len(record.shapes)} shapes, {record.n_faces} triangles; {len(probes)} probes")
     render_probe(scene, *probes[0], n=N, spp=4, seed=0)  # JIT warm-up (kernels are cached after this)
 
@@ -105,8 +106,7 @@ def main() -> None:
     print(f"probe 6x{N}x{N} @ 1024 spp: median {wall:.2f} s wall, {cpu:.2f} s CPU "
           f"({6 * N * N * 1024 / wall / 1e6:.2f} M samples/s)", flush=True)
 
-    cam_scene = build_scene(record, emission_scale=scale, environment=env, sensors=[pose_sensor(pose, W, H, 1)],
-                            integrator=integrator_dict("path", -1))
+    cam_scene = build_scene(record, lighting, integrator_dict("path", -1), [pose_sensor(pose, W, H, 1)])
     aov = mi.load_dict({"type": "aov", "aovs": CAMERA_AOVS})
     np.asarray(mi.render(cam_scene, sensor=0, spp=1, seed=0))
     wall, cpu = medians([timed(lambda: np.asarray(mi.render(cam_scene, sensor=0, spp=args.camera_spp, seed=r)))
@@ -117,13 +117,13 @@ def main() -> None:
           f"{aov_wall:.2f} s -> {wall * k + aov_wall:.1f} s wall, {cpu * k + aov_cpu:.1f} s CPU per image at 512 spp "
           f"(linear extrapolation)", flush=True)
 
-    spp, kw = 256, dict(emission_scale=scale, environment=env)
-    bare_scene = build_scene(record, **kw, integrator=integrator_dict("path", -1),
-                             sensors=[cubemap_sensor(p, f, N, spp, 0) for p, f in probes])
+    spp = 256
+    bare_scene = build_scene(record, lighting, integrator_dict("path", -1),
+                             [cubemap_sensor(p, f, N, spp, 0) for p, f in probes])
     samples = len(probes) * 6 * N * N * spp
     ours, bare = [], []
     for r in range(args.reps):  # interleaved, so a change of machine load hits both alike
-        ours.append(timed(lambda: render_probes(record, probes, n=N, spp=spp, seed=r, **kw)))
+        ours.append(timed(lambda: render_probes(record, probes, n=N, spp=spp, seed=r, lighting=lighting)))
         bare.append(timed(lambda: [np.asarray(mi.render(bare_scene, sensor=i, spp=spp, seed=r + i))
                                    for i in range(len(probes))]))
     (o, oc), (b, bc) = medians(ours), medians(bare)

@@ -145,6 +145,7 @@ def _box_filtered(mi, sensor):
 def textured_albedo(record) -> list[tuple[str, float]]:
     """Albedo AOV mean / area-sampled texture mean for planar textured shapes (head-on view)."""
     from svlight.mitsuba.camera_render import render_camera
+    from svlight.mitsuba.lighting_spec import Environment, Lighting
 
     out = []
     for i, s in enumerate(record.shapes):
@@ -162,8 +163,8 @@ def textured_albedo(record) -> list[tuple[str, float]]:
         pose = {"origin": list(centre + normal * 4 * extent), "target": list(centre), "up": list(up),
                 "fov_deg": 20.0}
         others = [j for j in range(len(record.shapes)) if j != i]
-        aov = render_camera(record, pose, width=64, height=64, spp=1, aov_spp=16, removed=others,
-                            environment={"type": "constant", "radiance": [1.0, 1.0, 1.0]})["albedo"]
+        sky_only = Lighting(removed_shapes=others, environment=Environment(kind="constant", radiance=(1.0, 1.0, 1.0)))
+        aov = render_camera(record, pose, width=64, height=64, spp=1, aov_spp=16, lighting=sky_only)["albedo"]
         aov = np.asarray(aov, np.float64).reshape(64, 64, 3)
         covered = aov.sum(-1) > 0
         inner = covered[1:-1, 1:-1] & covered[:-2, 1:-1] & covered[2:, 1:-1] & covered[1:-1, :-2] & covered[1:-1, 2:]

@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from svlight.mitsuba.camera_render import render_camera
+from svlight.mitsuba.lighting_spec import Environment, Lighting
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.scene_builder import build_scene
@@ -47,7 +48,7 @@ def main() -> None:
         emitter = np.array([s.is_emitter for s in record.shapes])
         scene = build_scene(record)
         pano, params = sunsky_panorama(rng, 128, 256)
-        env = {"type": "latlong", "data": pano, "rotation_deg": float(rng.uniform(0, 360))}
+        env = Environment(kind="latlong", data=pano, rotation_deg=float(rng.uniform(0, 360)))
         for room in record.rooms:
             views = [p for p, _ in sample_viewpoints(scene, (room.bbox_min, room.bbox_max), rng, 10,
                                                      width=width, height=height) if p is not None]
@@ -55,8 +56,10 @@ def main() -> None:
                 continue
             common = dict(width=width, height=height, spp=args.spp, seed=room.index)
             lamps_on, lamps_off = np.where(emitter, E_MID, 1.0), np.where(emitter, 0.0, 1.0)
-            a = exposure_stats(render_camera(record, views[0], emission_scale=lamps_on, **common)["rgb"])
-            day = render_camera(record, views[0], emission_scale=lamps_off, environment=env, **common)
+            a = exposure_stats(render_camera(record, views[0], lighting=Lighting(emitter_scales=lamps_on),
+                                             **common)["rgb"])
+            day = render_camera(record, views[0], lighting=Lighting(emitter_scales=lamps_off, environment=env),
+                                **common)
             b = exposure_stats(day["rgb"])
             lamps.append(a["median_luminance"])
             daylight.append(b["median_luminance"])

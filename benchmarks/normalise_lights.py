@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from svlight.mitsuba.camera_render import render_camera
+from svlight.lighting.value import Lighting
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.lighting.normalisation import normalisation_factor, render_pilot, survey
 from svlight.mitsuba.scene_builder import build_scene
@@ -34,9 +35,9 @@ UNITS = (1000.0, 0.01)
 def _median(record, views, factor, width, spp) -> tuple[float, float]:
     emitter = np.array([s.is_emitter for s in record.shapes])
     t0 = time.perf_counter()
+    lighting = Lighting(emitter_scales=np.where(emitter, factor * E_MID, 1.0))
     meds = [exposure_stats(render_camera(record, v, width=width, height=width * 3 // 4, spp=spp, seed=i, aov_spp=1,
-                                         emission_scale=np.where(emitter, factor * E_MID, 1.0))["rgb"])
-            ["median_luminance"] for i, v in enumerate(views)]
+                                         lighting=lighting)["rgb"])["median_luminance"] for i, v in enumerate(views)]
     return float(np.median(meds)), (time.perf_counter() - t0) / max(1, len(views))
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 import mitsuba as mi
 import numpy as np
 
+from svlight.lighting.value import Lighting, own_sky
 from svlight.mitsuba.camera_render import render_camera
 from svlight.mitsuba.variant import activate, choose_variant
 from svlight.scenes.mitsuba_xml import is_mitsuba_plugin, load_xml_house
@@ -68,7 +69,7 @@ def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool
         a = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 1), np.float64)[..., :3]
         b = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 2), np.float64)[..., :3]
         ours = render_camera(record, pose, width=width, height=height, spp=spp, seed=1000 + k,
-                             aov_spp=1, environment=record.environment)["rgb"].astype(np.float64)
+                             aov_spp=1, lighting=Lighting(environment=own_sky(record)))["rgb"].astype(np.float64)
         mean = a.mean()
         ours_means.append(ours.mean())
         ref_means += [a.mean(), b.mean()]

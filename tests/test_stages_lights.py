@@ -10,9 +10,11 @@ import pytest
 from test_stages_cameras import foreign_house
 
 from svlight.cli import smoke_config
+from svlight.lighting.value import lighting_from_unit, window_sky_scale
 from svlight.storage.manifest_query import current_table
 from svlight.pipeline.config import config_from_dict, config_to_dict
 from svlight.pipeline.runner import BuildOptions, run_build
+from svlight.scenes.record import SceneRecord
 from svlight.storage.store import Store
 
 
@@ -53,6 +55,15 @@ def test_a_foreign_house_is_normalised_and_the_record_says_how(tmp_path: Path) -
     assert lit.min() >= 100.0 * row["normalisation"] * (1 - 1e-6)
     assert lit.max() <= 500.0 * row["normalisation"] * (1 + 1e-6)
     assert np.isclose(row["scale_min"], lit.min())
+    # What the renders take: one Lighting, its sky at window_scale times the factor, exactly as stored.
+    attrs = store.read_attrs(row["array_path"])
+    record = SceneRecord.from_arrays(store.read_arrays(house["array_path"]), store.read_attrs(house["array_path"]))
+    latlong = store.read_arrays(Store.unit_array_rel("panoramas", attrs["panorama_key"]), ["latlong"])["latlong"]
+    lighting = lighting_from_unit(record, scale, attrs, latlong)
+    assert lighting.environment.scale == window_sky_scale(default_window_scale, cal["factor"])  # the row holds float32
+    assert lighting.environment.rotation_deg == attrs["rotation_deg"] == pytest.approx(row["rotation_deg"])
+    assert lighting.environment.data.shape == latlong.shape
+    assert np.array_equal(lighting.shape_scales(len(record.shapes)), scale.astype(np.float64))
 
 
 def _slab(name: str, lo, hi) -> str:

@@ -1,1 +1,1 @@
-"""Mitsuba 3 adaptors: the variant, scene building, sensors, integrators (path, BDPT), renders of camera images and probes, ray casts, panoramas and the window-portal emitter."""
+"""Mitsuba 3 adaptors: the variant, scene building from a record and its ``Lighting`` (``lighting_spec``), sensors, integrators (path, BDPT), renders of camera images and probes, ray casts, panoramas and the window-portal emitter."""

@@ -2,8 +2,8 @@
 
 Every shape becomes an ``mi.Mesh`` (with the record's shading normals and UVs when it has
 them) and a BSDF from its ``Material`` (``material_bsdf_dict``), or a two-sided diffuse of
-its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale of the
-``Lighting``, ``svlight.mitsuba.lighting_spec``) also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
+its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale)
+also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
 of the shading normal, which is the face normal (counter-clockwise winding seen from the
 lit side) unless the mesh has vertex normals. A shape with ``emitter_two_sided`` gets a
 second, reversed copy ``BACK_OFFSET_M`` behind it that emits the other way (Mitsuba has no
