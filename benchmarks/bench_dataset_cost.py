@@ -41,7 +41,7 @@ from svlight.pipeline.config_schema import CameraRenderConfig, LightsConfig, Pro
 from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.denoise import denoise
-from svlight.mitsuba.lighting_spec import Environment, Lighting
+from svlight.lighting.value import Environment, Lighting, window_sky_scale
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
 from svlight.placement.probe_points import sample_probes
@@ -74,7 +74,7 @@ def make_house(h: int) -> House | None:
     scale = np.where([s.is_emitter for s in record.shapes], rng.uniform(100.0, 500.0, len(record.shapes)), 1.0)
     pano, _ = sunsky_panorama(rng, 128, 256)
     env = Environment(kind="latlong", data=pano, rotation_deg=float(rng.uniform(0, 360)),
-                      scale=LightsConfig().window_scale)
+                      scale=window_sky_scale(LightsConfig().window_scale))  # a procedural house: factor 1
     lighting = Lighting(emitter_scales=scale, environment=env)
     scene = build_scene(record, lighting)
     for room in record.rooms:
