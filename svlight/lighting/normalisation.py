@@ -1,7 +1,7 @@
 """Per-scene light normalisation: bring any source to the procedural houses' exposure reference.
 
-The procedural houses are the reference (docs/render_calibration.md): with every light at scale e =
-300 their camera images have a median linear luminance of about 0.18 (middle grey), i.e.
+The procedural houses are the reference (docs/render_calibration.md): with every light at scale
+e = 300 their camera images have a median linear luminance of about 0.18 (middle grey), i.e.
 ``REFERENCE_MEDIAN`` = 0.18 / 300 = 6e-4 at scale 1. A foreign scene's emitters and sky come in
 whatever units its author chose, so before e ~ U[100, 500] is applied a cheap *pilot* measures the
 scene with its final sky: a few low-resolution, low-spp path-traced views (the source's own
@@ -10,8 +10,8 @@ scaled floor rules), lit by its emitters at scale 1 and by its final sky (``pilo
 own sky at scale 1, or the pool panorama drawn for it at ``lights.window_scale / REFERENCE_E`` (the
 panorama's weight against emitters at the reference e; ``svlight.lighting.value.window_sky_scale``).
 The median over views of each view's median luminance, M, gives the factor ``REFERENCE_MEDIAN / M``
-applied to emitters and sky alike (the panorama's ``window_scale`` included), so that at e =
-REFERENCE_E the median image is middle grey whatever lights it.
+applied to emitters and sky alike (the panorama's ``window_scale`` included), so that at
+e = REFERENCE_E the median image is middle grey whatever lights it.
 
 The sky: an opening is where rays from the pilot views leave the scene. An own sky is replaced by
 a pool panorama (random rotation, as behind procedural windows) when the scene has windows or
