@@ -101,8 +101,9 @@ def test_tables_carry_the_manifest_numbers(report_index, smoke_root):
     for k, v in card["counts"].items():
         assert f'<td>{k}</td><td class="num">{v}</td>' in page
     for stage in ("probe_sampling", "filter"):
-        for reason, n in rejections(store, stage).items():
-            assert f'<td>{stage}</td><td>{reason_category(reason)}</td><td class="num">{n}</td>' in page
+        for summary, n in rejections(store, stage, grouped=True).items():
+            assert "#" not in summary
+            assert f'<td>{stage}</td><td>{summary}</td><td class="num">{n}</td>' in page
     assert page.count("<tr><td class=\"num\">") >= 6  # the energy table: one row per degree 0..5
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot
+from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot, summarise_reasons
 from svlight.storage.store import Store
 from svlight.imaging.tonemap import median_exposure
 from svlight.report import histograms
@@ -183,18 +183,13 @@ def _rejection_section(store: Store, stages: list, out_dir: str) -> Section:
     reasons = {k: v for k, v in reasons.items() if v}
     rows = []
     for stage, counts in reasons.items():
-        examples: dict[str, str] = {}
-        grouped: Counter = Counter()
-        for reason, n in counts.items():
-            cat = histograms.reason_category(reason)
-            grouped[cat] += n
-            examples.setdefault(cat, reason)
-        rows += [[stage, cat, n, examples[cat]] for cat, n in grouped.most_common()]
+        rows += [[stage, summary, n] for summary, n in summarise_reasons(counts).most_common()]
     histograms.rejection_bars(reasons, os.path.join(out_dir, "rejections.png"))
     return Section("Rejections", "rejections", "Expected outcomes with a reason (no valid view, dark probe, ...); "
-                   "numbers in reasons are replaced by # to group them.",
+                   "reasons that differ only in their figures are grouped, each figure shown as the range "
+                   "observed (the rule's threshold, the same in every reason of a group, as it is).",
                    blocks=[Row([Picture("rejections.png", "rejected items per stage and reason"),
-                                Table("rejected items per stage and reason", ["stage", "reason", "count", "example"],
+                                Table("rejected items per stage and reason", ["stage", "reason", "count"],
                                       rows)])])
 
 
@@ -459,10 +454,8 @@ def build_warnings(store: Store, root: str, stages: list, rows: BuildRows) -> li
                            "valid view (see Rejections)")
             continue
         if total and rejected / total > MANY_REJECTED:
-            raw = rejections(store, s.stage)
             top = rejections(store, s.stage, grouped=True).most_common(1)
-            example = next((r for r in raw if histograms.reason_category(r) == top[0][0]), None) if top else None
-            cause = f"; most often ({top[0][1]}x) e.g. '{example}'" if example else ""
+            cause = f"; most often ({top[0][1]}x) '{top[0][0]}'" if top else ""
             out.append(f"{s.stage}: {rejected} of {total} items rejected ({100 * rejected / total:.0f}%){cause}")
         if s.units.get("failed"):
             out.append(f"{s.stage}: {s.units['failed']} unit(s) failed (see Build status)")

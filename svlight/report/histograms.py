@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from svlight.storage.manifest_query import reason_category  # noqa: F401  (re-exported for the report)
+from svlight.storage.manifest_query import reason_category, summarise_reasons  # noqa: F401  (re-exported for the report)
 
 DPI = 80
 KEPT, DROPPED = "#3cb44b", "#e6194b"
@@ -84,10 +84,7 @@ def rejection_bars(reasons: Mapping[str, Counter], out_png: str) -> str:
 
 
 def _categorise(counts: Counter) -> Counter:
-    out: Counter = Counter()
-    for reason, n in counts.items():
-        out[reason_category(reason)] += n
-    return out
+    return summarise_reasons(counts)
 
 
 def energy_fractions(energy: np.ndarray) -> np.ndarray:

@@ -125,14 +125,49 @@ def reason_category(reason: str | None) -> str:
     return _NUMBER.sub("#", reason or "(no reason given)").strip()
 
 
+def _number_range(values: list[str]) -> str:
+    """One slot of a reason group: the value when all agree, else 'lowest–highest' as they were written."""
+    distinct = sorted(set(values), key=float)
+    if len(distinct) == 1:
+        return distinct[0]
+    return f"{distinct[0]}\u2013{distinct[-1]}"
+
+
+def summarise_reasons(counts: Counter) -> Counter:
+    """Reasons grouped by ``reason_category``, each number shown as the range observed in the group.
+
+    ``one surface fills 51% of the view (> 50%)`` and ``... 97% ... (> 50%)`` become
+    ``one surface fills 51–97% of the view (> 50%)``: the threshold (equal in every reason of a
+    group) stays as written, figures that differ show their range, so a reader sees both what the
+    rule asks and how far the rejected items were from it.
+    """
+    slots: dict[str, list[list[str]]] = {}
+    first: dict[str, str] = {}
+    totals: Counter = Counter()
+    for reason, n in counts.items():
+        text = (reason or "(no reason given)").strip()
+        cat = reason_category(text)
+        totals[cat] += n
+        first.setdefault(cat, text)
+        numbers = _NUMBER.findall(text)
+        group = slots.setdefault(cat, [[] for _ in numbers])
+        for slot, value in zip(group, numbers):
+            slot.append(value)
+    out: Counter = Counter()
+    for cat, n in totals.items():
+        ranges = iter([_number_range(v) for v in slots[cat]])
+        out[_NUMBER.sub(lambda _m: next(ranges), first[cat])] += n  # the group's first reason as the template
+    return out
+
+
 def rejections(store: Store, stage: str, grouped: bool = False) -> Counter:
-    """Rejection reasons of the current plan's rows, as written or grouped by ``reason_category``."""
+    """Rejection reasons of the current plan's rows, as written or grouped (``summarise_reasons``)."""
     table = current_table(store, stage, ok_only=False)
     if table is None:
         return Counter()
     rej = table.filter(pc.equal(table["status"], "rejected"))
-    reasons = rej["reason"].to_pylist()
-    return Counter(reason_category(r) for r in reasons) if grouped else Counter(reasons)
+    reasons = Counter(rej["reason"].to_pylist())
+    return summarise_reasons(reasons) if grouped else reasons
 
 
 def dataset_dir(store: Store) -> str | None:
