@@ -22,6 +22,7 @@ from typer._click.exceptions import NoArgsIsHelpError  # typer vendors click; it
 from typer.core import TyperGroup
 
 from svlight import __version__
+from svlight.export import FORMAT_ADVICE as EXPORT_ADVICE
 from svlight.pipeline.config import ConfigError, config_from_dict, load_config, preset_config
 from svlight.pipeline.cluster import KINDS as CLUSTER_KINDS
 from svlight.pipeline.cluster import ClusterError
@@ -424,7 +425,8 @@ def preview(root: str = typer.Argument(..., help="build root"),
 
 @app.command()
 def export(root: str = typer.Argument(..., help="a build root or a dataset folder"),
-           fmt: str = typer.Option(..., "--format", help="exr-cube | exr-latlong | skylibs-cross"),
+           fmt: str = typer.Option(..., "--format", help="exr-cube | exr-latlong | skylibs-latlong | skylibs-cross. "
+                                   "Which to pick: " + EXPORT_ADVICE),
            out_dir: Path = typer.Option(..., "--out", help="folder for the EXR files and export.json"),
            split: Optional[str] = typer.Option(None, "--split", help="train | val (default: both)"),
            limit: Optional[int] = typer.Option(None, "--limit", help="at most this many probes per split")) -> None:
@@ -436,7 +438,13 @@ def export(root: str = typer.Argument(..., help="a build root or a dataset folde
         doc = export_dataset(root, fmt, str(out_dir), split=split, limit=limit, log=_log)
     except (OSError, ValueError) as exc:  # no dataset, an unwritable --out, a bad option value
         _fail(str(exc))
-    out.print(f"{len(doc['files'])} file(s) written to {out_dir}", highlight=False)
+    written = doc["written"]
+    sidecars = sum(1 for f in written if f.endswith(".meta.xml"))
+    probes = sum(1 for e in doc["files"] if e["kind"] == "probe")
+    images = sum(1 for e in doc["files"] if e["kind"] == "image")
+    parts = [f"{probes} probe(s) x light + depth", f"{images} image(s)"]
+    parts += [f"{sidecars} skylibs .meta.xml"] if sidecars else []
+    out.print(f"{len(written)} file(s) written to {out_dir} ({', '.join(parts)}, export.json)", highlight=False)
 
 
 def _train_config(config: Optional[Path]) -> Config:

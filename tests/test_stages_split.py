@@ -138,7 +138,7 @@ def test_probe_cubemaps_are_the_rendered_ones(root: Path) -> None:
     assert (row["cx_px"], row["cy_px"]) == (32.0, 24.0)
 
 
-@pytest.mark.parametrize("fmt", ["exr-cube", "skylibs-cross", "exr-latlong"])
+@pytest.mark.parametrize("fmt", ["exr-cube", "skylibs-cross", "exr-latlong", "skylibs-latlong"])
 def test_export_writes_exr_files_that_hold_the_dataset_values(root: Path, tmp_path: Path, fmt: str) -> None:
     out = tmp_path / fmt
     res = CliRunner().invoke(app, ["export", str(root), "--format", fmt, "--out", str(out), "--split", "val",
@@ -147,11 +147,17 @@ def test_export_writes_exr_files_that_hold_the_dataset_values(root: Path, tmp_pa
     doc = json.loads((out / "export.json").read_text())
     probes = [e for e in doc["files"] if e["kind"] == "probe"]
     assert len(probes) == 2 and all(e["split"] == "val" for e in doc["files"])
+    on_disk = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    assert f"{len(on_disk)} file(s) written" in res.output  # every file counted, not the index entries
+    sidecars = [f for f in on_disk if f.endswith(".meta.xml")]
+    assert len(sidecars) == (4 if fmt.startswith("skylibs") else 0)  # one per probe EXR, light and depth
     ds = open_dataset(str(root))
     index = {r["probe_id"]: r for r in ds.probes("val").to_pylist()}
     for e in probes:
         channels, header = read_exr(out / e["file"])
-        z = read_exr(out / e["depth_file"])[0]["Z"]
+        z, depth_header = read_exr(out / e["depth_file"])
+        z = z["Z"]
+        assert "svlight_colour_space" in header and "svlight_colour_space" not in depth_header
         cube = ds.probe_cubes("val", [index[e["probe_id"]]["index"]])
         light, depth = cube["light_cube"][0], cube["depth_cube"][0]
         if fmt == "exr-cube":
@@ -160,7 +166,7 @@ def test_export_writes_exr_files_that_hold_the_dataset_values(root: Path, tmp_pa
         elif fmt == "skylibs-cross":
             assert np.array_equal(cross_to_cube(channels["RGB"]), light)
             assert np.array_equal(cross_to_cube(z), depth)
-        else:
+        else:  # either latlong layout
             assert channels["RGB"].shape == (16, 32, 3) and z.shape == (16, 32)
             assert set(np.unique(z)) <= set(np.unique(depth))
         assert header["svlight_probe_id"] == e["probe_id"]

@@ -1,10 +1,16 @@
-"""OpenEXR latitude-longitude maps [H, 2H] resampled from cubemaps.
+"""Latitude-longitude maps [H, 2H] resampled from cubemaps, in OpenEXR's or skylibs' layout.
 
 OpenEXR's ``LatLongMap`` (ImfEnvmap) maps pixel (x, y) of a W x H image to latitude
 lat = -pi (y / (H - 1) - 0.5) and longitude lon = -2 pi (x / (W - 1) - 0.5), direction
 (sin lon cos lat, sin lat, cos lon cos lat): row 0 is the zenith (+Y), the centre column looks
 along +Z (behind the scene camera), the left and right edges along -Z (the camera's view), the
 quarter column x = (W - 1) / 4 along +X. Directions are in the probe frame.
+
+skylibs' ``latlong`` (``envmap.projections.latlong2world``) samples pixel centres: u = (x + 0.5) / W,
+v = (y + 0.5) / H, theta = pi (2u - 1), phi = pi v, direction (sin phi sin theta, cos phi,
+-sin phi cos theta): row 0 nearest the zenith, the centre column along -Z (the camera's view), the
+three-quarter column along +X, the edges along +Z. It is OpenEXR's map turned 180 degrees about +Y
+with a half-pixel offset, so one cannot be read as the other.
 """
 
 from __future__ import annotations
@@ -25,6 +31,21 @@ def latlong_directions(height: int, width: int | None = None) -> np.ndarray:
     lon = -2.0 * np.pi * (np.arange(width) / (width - 1) - 0.5)
     la, lo = np.meshgrid(lat, lon, indexing="ij")
     return np.stack([np.sin(lo) * np.cos(la), np.sin(la), np.cos(lo) * np.cos(la)], axis=-1)
+
+
+def skylibs_latlong_directions(height: int) -> np.ndarray:
+    """Unit directions of skylibs ``latlong`` pixel centres, float64 ``[H, 2H, 3]``."""
+    if height < 1:
+        raise ValueError(f"a latlong map needs at least 1 row, got {height}")
+    width = 2 * height
+    u = (np.arange(width) + 0.5) / width
+    v = (np.arange(height) + 0.5) / height
+    theta, phi = np.pi * (2.0 * u - 1.0), np.pi * v
+    ph, th = np.meshgrid(phi, theta, indexing="ij")
+    return np.stack([np.sin(ph) * np.sin(th), np.cos(ph), -np.sin(ph) * np.cos(th)], axis=-1)
+
+
+LATLONG_CONVENTIONS = {"openexr": latlong_directions, "skylibs": skylibs_latlong_directions}
 
 
 def _lookup(n: int, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -67,13 +88,19 @@ def _gather(cube: np.ndarray, face: np.ndarray, row: np.ndarray, col: np.ndarray
 
 
 @lru_cache(maxsize=8)
-def _latlong_lookup(n: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return _lookup(n, latlong_directions(height).reshape(-1, 3))  # the same grid for every probe of a dataset
+def _latlong_lookup(n: int, height: int, convention: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    # the same grid for every probe of a dataset
+    return _lookup(n, LATLONG_CONVENTIONS[convention](height).reshape(-1, 3))
 
 
-def cube_to_latlong(cube: np.ndarray, height: int, linear: bool = True) -> np.ndarray:
-    """OpenEXR latlong ``[height, 2 height, ...]`` (float32) of a cubemap ``[6, N, N, ...]``."""
+def cube_to_latlong(cube: np.ndarray, height: int, linear: bool = True, convention: str = "openexr") -> np.ndarray:
+    """Latlong ``[height, 2 height, ...]`` (float32) of a cubemap ``[6, N, N, ...]``.
+
+    ``convention``: "openexr" (OpenEXR's ``LatLongMap``) or "skylibs" (skylibs' ``latlong``).
+    """
+    if convention not in LATLONG_CONVENTIONS:
+        raise ValueError(f"unknown latlong convention {convention!r} (choose from {', '.join(LATLONG_CONVENTIONS)})")
     cube = np.asarray(cube)
-    face, row, col = _latlong_lookup(cube.shape[1], height)
+    face, row, col = _latlong_lookup(cube.shape[1], height, convention)
     out = _gather(cube, face, row, col, linear)
     return out.reshape(height, 2 * height, *cube.shape[3:]).astype(np.float32)
