@@ -144,6 +144,13 @@ class CamerasConfig:
                                        "fewer objects asks for all of them (docs/pipeline.md)")
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
+    max_emitter_fraction: float = opt(0.1, range=(0.0, 1.0),
+                                      doc="views where more of the ray grid hits an emitter (a lamp shade, a ceiling "
+                                          "panel) are rejected before rendering: they render blown out "
+                                          "(docs/pipeline.md, light-dominated views)")
+    max_sky_fraction: float = opt(0.25, range=(0.0, 1.0),
+                                  doc="views where more of the ray grid leaves the house (the sky through a window "
+                                      "or door) are rejected before rendering")
     max_tries: int = opt(20, range=(1, 10_000))
     min_headroom_m: float = opt(2.0, range=(0.1, 20.0),
                                 doc="a horizontal surface is walkable floor when the next surface above is at least "
@@ -175,6 +182,10 @@ class ProbeSamplingConfig:
     border: float = opt(0.05, range=(0.0, 0.45), doc="image fraction excluded at each border")
     offset_m: float = opt(0.10, range=(0.0, 2.0), doc="probe offset along the camera-facing normal")
     max_tries: int = opt(10, range=(1, 10_000), doc="redraws per quadrant before rejecting it")
+    max_bright_fraction: float = opt(0.05, range=(0.0, 1.0),
+                                     doc="an image with more pixels brighter than bright_factor x its median "
+                                         "luminance (a lamp or a window filling the frame) is rejected with its probes")
+    bright_factor: float = opt(10.0, range=(1.0, 1e6), doc="see max_bright_fraction")
 
 
 @dataclass

@@ -12,7 +12,12 @@ image centre hits a surface closer than ``min_wall_distance``, when one shape ta
 ``max_single_surface_fraction`` of a low-resolution grid of camera rays, when fewer than
 ``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window), or when the
 grid sees fewer than ``min_visible_objects`` objects (a view of bare walls and floor; a room with
-fewer objects than that asks for all of them; a bare room asks for none). An object is a piece
+fewer objects than that asks for all of them; a bare room asks for none), or when a light fills the
+view: more than ``max_emitter_fraction`` of the grid rays hit an emitter (a lamp shade, a ceiling
+panel), or more than ``max_sky_fraction`` leave the house (the sky through a window). Such a view
+renders with a fifth of its pixels blown out at any exposure that shows the room; the geometry
+decides what it can before rendering, and ``probe_sampling`` judges the rendered image (pixels over
+10x its median). An object is a piece
 of furniture of the source (procedural houses list them in ``meta["pieces"]``, lamps included
 through their furniture-labelled parts; other sources: each shape labelled furniture); it is
 seen when at least one grid ray hits one of its shapes first. Glass (dielectric
@@ -74,11 +79,17 @@ def objects_in_room(record: SceneRecord, objects: np.ndarray, room: int) -> int:
     return int(len(np.unique(objects[keep])))
 
 
+def scene_emitters(record: SceneRecord) -> np.ndarray:
+    """Emitter flag per shape of a record (lamp shades, ceiling panels: what a camera sees as a light)."""
+    return np.array([s.is_emitter for s in record.shapes], bool)
+
+
 def view_figures(
     scene: mi.Scene, pose: dict[str, Any], width: int, height: int, grid: int = 16, labels: Sequence[str] | None = None,
-    objects: np.ndarray | None = None, see_through: np.ndarray | None = None,
+    objects: np.ndarray | None = None, see_through: np.ndarray | None = None, emitters: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """Centre-ray wall distance, the largest single-shape share of a ``grid``-wide ray grid, objects seen."""
+    """Centre-ray wall distance, the largest single-shape share of a ``grid``-wide ray grid, objects seen,
+    and the share of the grid that sees an emitter or leaves the house (the sky through a window)."""
     rows = max(1, int(round(grid * height / width)))
     v, u = np.meshgrid((np.arange(rows) + 0.5) / rows * height, (np.arange(grid) + 0.5) / grid * width, indexing="ij")
     u = np.append(u.ravel(), width / 2.0)
@@ -94,7 +105,13 @@ def view_figures(
     top = int(np.argmax(counts)) if len(counts) else -1
     dominant = int(shapes[top]) if top >= 0 else -1
     seen = objects[shapes[shapes < len(objects)]] if objects is not None else np.zeros(0, np.int64)
+    on_emitter = np.zeros(total, bool)
+    if emitters is not None and len(emitters):
+        hit = grid_idx >= 0
+        on_emitter[hit] = emitters[np.clip(grid_idx[hit], 0, len(emitters) - 1)]
     return {
+        "emitter_fraction": float(np.mean(on_emitter)),
+        "sky_fraction": float(np.mean(grid_idx < 0)),  # rays that leave the house: the sky through windows, doors
         "visible_objects": int(len(np.unique(seen[seen >= 0]))),
         "surfaces": int(len(shapes)),
         "wall_distance_m": float(hits.t[-1]) if index[-1] >= 0 else float("inf"),  # inf: escapes (window)
@@ -116,7 +133,8 @@ def placement_reason(floor: tuple[float, float] | None, inside: float, min_insid
 
 def rejection_reason(
     figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float,
-    min_hit_fraction: float = 0.5, min_visible_objects: int = 0,
+    min_hit_fraction: float = 0.5, min_visible_objects: int = 0, max_emitter_fraction: float = 1.0,
+    max_sky_fraction: float = 1.0,
 ) -> str | None:
     """Why a view is unusable, or None (``min_visible_objects``: already capped at the room's objects)."""
     if figures["hit_fraction"] < min_hit_fraction:
@@ -131,6 +149,10 @@ def rejection_reason(
         )
     if figures.get("visible_objects", 0) < min_visible_objects:
         return f"sees {figures.get('visible_objects', 0)} object(s) (< {min_visible_objects})"
+    if figures.get("emitter_fraction", 0.0) > max_emitter_fraction:
+        return f"emitters fill {figures['emitter_fraction']:.0%} of the view (> {max_emitter_fraction:.0%})"
+    if figures.get("sky_fraction", 0.0) > max_sky_fraction:
+        return f"the sky fills {figures['sky_fraction']:.0%} of the view (> {max_sky_fraction:.0%})"
     return None
 
 
@@ -187,12 +209,15 @@ def sample_viewpoints(
     max_single_surface_fraction: float = 0.7,
     min_hit_fraction: float = 0.5,
     min_visible_objects: int = 0,
+    max_emitter_fraction: float = 1.0,
+    max_sky_fraction: float = 1.0,
     min_headroom: float = 2.0,
     min_inside: float = 0.7,
     probe_res: int = 16,
     labels: Sequence[str] | None = None,
     objects: np.ndarray | None = None,
     see_through: np.ndarray | None = None,
+    emitters: np.ndarray | None = None,
 ) -> list[tuple[dict[str, Any] | None, dict[str, Any]]]:
     """``count`` candidate views of a room (a bounding box or a ``FoundRoom``): ``(pose or None, validity)``.
 
@@ -221,9 +246,9 @@ def sample_viewpoints(
         reason = placement_reason(floor, inside, min_inside)
         figures: dict[str, Any] = {}
         if reason is None:
-            figures = view_figures(scene, pose, width, height, probe_res, labels, objects, see_through)
+            figures = view_figures(scene, pose, width, height, probe_res, labels, objects, see_through, emitters)
             reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction,
-                                      min_visible_objects)
+                                      min_visible_objects, max_emitter_fraction, max_sky_fraction)
         validity = {"valid": reason is None, "reason": reason, **placed, **figures, "candidate": pose}
         out.append((pose if reason is None else None, validity))
     return out
@@ -231,8 +256,8 @@ def sample_viewpoints(
 
 def supplied_figures(scene: mi.Scene, pose: dict[str, Any], width: int, height: int,
                      labels: Sequence[str] | None = None, objects: np.ndarray | None = None,
-                     see_through: np.ndarray | None = None) -> dict[str, Any]:
+                     see_through: np.ndarray | None = None, emitters: np.ndarray | None = None) -> dict[str, Any]:
     """The view figures of a source's own camera plus its inside fraction (recorded, not judged)."""
     inside = float(inside_fraction(scene, np.asarray(pose["origin"], np.float64)[None])[0])
     return {"inside_fraction": inside, **view_figures(scene, pose, width, height, labels=labels, objects=objects,
-                                                      see_through=see_through)}
+                                                      see_through=see_through, emitters=emitters)}

@@ -19,7 +19,7 @@ import numpy as np
 
 from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot, summarise_reasons
 from svlight.storage.store import Store
-from svlight.imaging.tonemap import median_exposure
+from svlight.imaging.tonemap import median_exposure, tonemap
 from svlight.report import histograms
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, image_sheet, panorama_sheet, probe_sheet
 from svlight.report.galleries import GalleryItem, gallery_sheet, probe_picture, view_hits, view_picture
@@ -389,6 +389,34 @@ def _rejected_views_section(store: Store, out_dir: str) -> Section:
     return sec
 
 
+def _rejected_images_section(store: Store, rows: BuildRows, out_dir: str) -> Section:
+    """Rendered images probe_sampling turned down whole (black, blown out, light-dominated), as rendered."""
+    rejected = {}
+    for image_id, samples in rows.sampling.items():
+        reasons = {s.get("reason") for s in samples}
+        if samples and all(s["status"] == "rejected" and not s.get("tries") for s in samples) and len(reasons) == 1:
+            rejected[image_id] = reasons.pop() or ""  # an image-level rule: every quadrant, no draw made
+    sec = Section("Rejected images", "rejected-images",
+                  f"{len(rejected)} rendered images were turned down whole by probe_sampling (black, blown out, or "
+                  "light-dominated: too many pixels over the configured multiple of the median), shown at the "
+                  "exposure that maps their median to middle grey, with the recorded reason.")
+    shown = sorted(rejected)[:MAX_GALLERY]
+    items = []
+    for image_id in shown:
+        img = rows.images.get(image_id)
+        if img is None:
+            continue
+        rgb = rows.arrays(store, "render_camera", img["unit_key"], ["rgb"])["rgb"][0].astype(np.float32)
+        picture = tonemap(rgb, median_exposure(rgb)).astype(np.float32) / 255.0
+        items.append(GalleryItem(image_id, rejected[image_id], picture))
+    if items:
+        gallery_sheet(items, os.path.join(out_dir, "rejected_images.png"), "images rejected whole", len(rejected))
+        sec.blocks.append(Picture("rejected_images.png", "rejected images as rendered, with their reasons"))
+    if rejected:
+        sec.blocks.append(Table("rejected images", ["image", "reason"], [[k, rejected[k]] for k in sorted(rejected)]))
+    return sec
+
+
 def _rejected_probes_section(store: Store, rows: BuildRows, out_dir: str) -> Section:
     filtered = sorted((f for f in rows.filtered.values() if f["status"] == "rejected"), key=lambda f: f["item_id"])
     unplaced = sorted((s for ss in rows.sampling.values() for s in ss if s["status"] != "ok"),
@@ -481,7 +509,8 @@ def write_report(root: str, out_dir: str, max_images: int = 8, seed: int = 0) ->
                 _gbuffer_section(store, rows, picked, out_dir),
                 _probe_section(rows, out_dir), _sh_section(store, rows, out_dir),
                 _rejection_section(store, stages, out_dir), _rejected_views_section(store, out_dir),
-                _rejected_probes_section(store, rows, out_dir), _dataset_section(root)]
+                _rejected_images_section(store, rows, out_dir), _rejected_probes_section(store, rows, out_dir),
+                _dataset_section(root)]
     pano = _panorama_section(store, out_dir)
     if pano is not None:
         sections.append(pano)

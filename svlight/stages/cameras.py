@@ -29,7 +29,7 @@ def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], suppl
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
-    from svlight.placement.viewpoints import house_rooms, objects_in_room, sample_viewpoints, scene_objects
+    from svlight.placement.viewpoints import house_rooms, objects_in_room, sample_viewpoints, scene_emitters, scene_objects
     from svlight.placement.floor import scaled_floor_rules
     from svlight.mitsuba.scene_builder import build_scene
     from svlight.placement.source_views import source_view_check
@@ -41,6 +41,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
     objects, see_through = scene_objects(record)
+    emitters = scene_emitters(record)
     # A scene smaller than a house (a 2 m Cornell box) gets rules scaled to it; the config values are caps.
     rules = scaled_floor_rules(record.bbox(), min_headroom=cfg.min_headroom_m, min_wall_distance=cfg.min_wall_distance,
                                min_room_area=cfg.min_room_area_m2, min_inside=cfg.min_inside_fraction)
@@ -59,8 +60,9 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=rules.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
                 min_hit_fraction=cfg.min_hit_fraction, min_visible_objects=wanted_objects,
+                max_emitter_fraction=cfg.max_emitter_fraction, max_sky_fraction=cfg.max_sky_fraction,
                 min_headroom=rules.min_headroom, min_inside=rules.min_inside, labels=labels,
-                objects=objects, see_through=see_through)
+                objects=objects, see_through=see_through, emitters=emitters)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
             if pose is None:
                 reasons[_reason_kind(validity["reason"])] += 1
@@ -96,7 +98,7 @@ def _reason_kind(reason: str) -> str:
 
 STAGE = Stage(
     name="cameras",
-    version=3,
+    version=4,  # 4: light-dominated views (emitters, sky) rejected; emitter_fraction, sky_fraction figures
     inputs=("lights",),
     config=("cameras", "camera_render.width", "camera_render.height"),
     unit="scene variant",

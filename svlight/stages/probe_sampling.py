@@ -1,5 +1,5 @@
-"""probe_sampling — one unit per image: one probe per quadrant (paper §3.2), none for a black or blown-out
-image; probes outside the house, below the floor, on or inside an emitter are redrawn, then rejected."""
+"""probe_sampling — one unit per image: one probe per quadrant (paper §3.2), none for a black, blown-out or
+light-dominated image; probes outside the house, below the floor, on or inside an emitter are redrawn, then rejected."""
 
 from __future__ import annotations
 
@@ -28,8 +28,19 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         )
 
 
-def image_reason(rgb: np.ndarray, max_black: float, max_clipped: float) -> str | None:
-    """Why a camera image is unusable (black or blown out at exposure 1), or None."""
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 / linear sRGB
+
+
+def bright_fraction(rgb: np.ndarray, factor: float) -> float:
+    """Share of pixels whose luminance exceeds ``factor`` x the image's median luminance."""
+    lum = np.asarray(rgb, np.float32).reshape(-1, 3) @ LUMINANCE.astype(np.float32)
+    median = float(np.median(lum))
+    return float(np.mean(lum > factor * median)) if median > 0 else 0.0  # all-black: the black rule's case
+
+
+def image_reason(rgb: np.ndarray, max_black: float, max_clipped: float, max_bright: float = 1.0,
+                 bright_factor: float = 10.0) -> str | None:
+    """Why a camera image is unusable (black or blown out at exposure 1, a light filling it), or None."""
     from svlight.imaging.tonemap import exposure_stats
 
     stats = exposure_stats(np.asarray(rgb, np.float32))
@@ -37,6 +48,12 @@ def image_reason(rgb: np.ndarray, max_black: float, max_clipped: float) -> str |
         return f"black image ({stats['black_fraction']:.0%} of pixels black at exposure 1 > {max_black:.0%})"
     if stats["clipped_fraction"] > max_clipped:
         return f"blown-out image ({stats['clipped_fraction']:.0%} of pixels >= 1 at exposure 1 > {max_clipped:.0%})"
+    # A lamp shade or a window filling a fifth of the frame is blown out at any exposure that shows the
+    # room: such an image teaches little about the room (the cameras stage rejects what geometry tells).
+    bright = bright_fraction(rgb, bright_factor)
+    if bright > max_bright:
+        return (f"light-dominated image ({bright:.1%} of pixels over {bright_factor:g}x the median "
+                f"> {max_bright:.1%})")
     return None
 
 
@@ -64,7 +81,8 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     cfg, fcfg, ccfg = ctx.config.probe_sampling, ctx.config.filter, ctx.config.cameras
     keys = ctx.params["keys"]
     rgb = ctx.read_arrays("render_camera", ctx.params["image_key"], ["rgb"])["rgb"][0]
-    bad_image = image_reason(rgb, fcfg.max_black_fraction, fcfg.max_clipped_fraction)
+    bad_image = image_reason(rgb, fcfg.max_black_fraction, fcfg.max_clipped_fraction, cfg.max_bright_fraction,
+                             cfg.bright_factor)
     if bad_image is not None:  # no probe of it is worth rendering
         return _rows(ctx, [ProbeSample(q, "rejected", bad_image, 0) for q in range(4)])
     activate(choose_variant(ctx.config.render.variant), ctx.threads)
@@ -84,7 +102,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="probe_sampling",
-    version=3,
+    version=4,  # 4: light-dominated images (probe_sampling.max_bright_fraction) rejected
     inputs=("render_camera", "cameras"),
     config=("probe_sampling", "filter.min_probe_inside", "filter.max_black_fraction", "filter.max_clipped_fraction",
             "cameras.min_headroom_m", "cameras.min_inside_fraction"),
