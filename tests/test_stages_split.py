@@ -60,7 +60,14 @@ THIRD_PARTY = textwrap.dedent('''
     for split in ("train", "val"):
         ds = xr.open_zarr(d / f"{split}.zarr")
         z = zarr.open_group(str(d / f"{split}.zarr"), mode="r")
-        same = all(np.array_equal(ds[v].values, z[v][...]) for v in ds.data_vars)  # no fill-value masking
+        same = all(np.array_equal(ds[v].values, z[v][...], equal_nan=True) for v in ds.data_vars)  # no fill masking
+        pid = str(ds.probe_id.values[-1]) if ds.sizes.get("probe_id") else None
+        out.setdefault("coords", {})[split] = {
+            "probe_id": [str(x) for x in ds.probe_id.values], "image_id": [str(x) for x in ds.image_id.values],
+            "face": [str(x) for x in ds.face.values],
+            "sel": None if pid is None else bool(np.array_equal(ds.light_cube.sel(probe_id=pid, face="+Y").values,
+                                                               z["light_cube"][-1, 2])),
+            "shading_max": float(np.nanmax(ds.shading.values)) if ds.sizes.get("probe_id") else None}
         out.setdefault("sh_coords", {})[split] = [list(ds[c].dims) + ds[c].values.tolist() for c in ("sh_l", "sh_m")]
         out["splits"][split] = {
             "attrs": dict(ds.attrs), "same_as_zarr": bool(same),
@@ -103,9 +110,18 @@ def test_third_party_tools_read_the_dataset_without_svlight(root: Path, tmp_path
         assert a["depth_far_m"] == 20.0 and "z = backward" in a["probe_frame"] and a["cube_face_size"] == 8
         assert "horizontal field of view" in a["camera_model"] and "fx_px" in v_attrs(s, "images")["camera_model"]
         v = s["vars"]
-        assert v["images"]["dims"] == ["image", "row", "col", "channel"] and v["images"]["shape"][1:] == [48, 64, 3]
-        assert v["light_sh"]["dims"] == ["probe", "sh_coeff", "channel"] and v["light_sh"]["shape"][1] == 36
-        assert v["light_cube"]["dims"] == ["probe", "face", "face_row", "face_col", "channel"]
+        assert v["images"]["dims"] == ["image_id", "row", "col", "channel"] and v["images"]["shape"][1:] == [48, 64, 3]
+        assert v["light_sh"]["dims"] == ["probe_id", "sh_coeff", "channel"] and v["light_sh"]["shape"][1] == 36
+        assert v["light_cube"]["dims"] == ["probe_id", "face", "face_row", "face_col", "channel"]
+        # coordinates: the Parquet ids in row order, face labels; sel by id and label reads the same values
+        c = got["coords"][split]
+        ds_probes = sorted(open_dataset(str(root)).probes(split).to_pylist(), key=lambda r: r["index"])
+        assert c["probe_id"] == [r["probe_id"] for r in ds_probes]
+        ds_images = sorted(open_dataset(str(root)).images_table(split).to_pylist(), key=lambda r: r["index"])
+        assert c["image_id"] == [r["image_id"] for r in ds_images]
+        assert c["face"] == ["+X", "-X", "+Y", "-Y", "+Z", "-Z"]
+        assert c["sel"] in (True, None) and (c["shading_max"] is None or c["shading_max"] <= 100.0)
+        assert v["shading"]["attrs"]["valid_max"] == 100.0 and "NaN" in v["shading"]["attrs"]["masked"]
         assert v["light_cube"]["shape"][1:] == [6, 8, 8, 3] and v["depth_cube"]["shape"][1:] == [6, 8, 8]
         assert v["depth_cube"]["attrs"]["units"] == "m" and v["depth_cube"]["attrs"]["no_hit_value"] == 20.0
         assert v["depth_sh"]["attrs"]["units"] == "m"

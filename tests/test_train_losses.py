@@ -115,3 +115,23 @@ def test_all_real_batch_has_only_domain_loss() -> None:
     loss, parts = total_loss(outputs, batch, n=60.0)
     assert parts["i_sh"] == 0 and parts["rs_recons"] == 0
     torch.testing.assert_close(loss.detach(), da_lambda(60.0) * parts["da"])
+
+
+def test_masked_shading_cells_are_left_out_of_the_intrinsic_losses() -> None:
+    albedo = torch.full((1, 3, 7, 7), 0.25)
+    log_s = torch.full((1, 1, 7, 7), math.log(2.0))
+    target = torch.full((1, 1, 7, 7), 2.0)
+    patch = albedo * 2.0
+    window_patch = patch.clone()
+    window_patch[..., :2, :] = 3e3  # a window in the top rows of the patch: sky over albedo ~0
+    target[..., :2, :] = float("nan")  # the dataset masks those cells
+    assert rs_mse(albedo, log_s, albedo, target).item() == pytest.approx(0.0, abs=1e-10)
+    assert rs_recons(albedo, log_s, window_patch, torch.isfinite(target)).item() == pytest.approx(0.0, abs=1e-10)
+    assert rs_recons(albedo, log_s, window_patch).item() > 10  # unmasked, the window dominates the loss
+    # the measured cells still count: shading off by e on the 35 kept cells is 1 on average
+    off = rs_mse(albedo, log_s, albedo, target * math.e)
+    assert off.item() == pytest.approx(1.0, rel=1e-5)
+    # gradients stay finite through masked cells
+    log_s = log_s.clone().requires_grad_()
+    rs_mse(albedo, log_s, albedo, target).backward()
+    assert torch.isfinite(log_s.grad).all() and (log_s.grad[..., :2, :] == 0).all()

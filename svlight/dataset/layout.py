@@ -73,17 +73,26 @@ PROBE_CUBE_ARRAYS = {
 # Coordinates along sh_coeff (the degree l and order m of each flat index k = l(l+1) + m), int8 [36].
 SH_COORDS = ("sh_l", "sh_m")
 
+# Coordinate arrays named as their dimension, so xarray indexes by them: ds.sel(probe_id=...),
+# ds.sel(face="+Y"); Zarr "string" arrays (the checksums hash their text). The ids are the ones of
+# images.parquet / probes.parquet, so a join needs no position index.
+ID_COORDS = ("image_id", "probe_id")
+FACE_COORD = "face"
+
 # Zarr v3 dimension_names of every array (xarray reads them as dims; names differ where sizes may).
 DIMS = {
-    "images": ("image", "row", "col", "channel"),
-    "light_sh": ("probe", "sh_coeff", "channel"),
-    "depth_sh": ("probe", "sh_coeff"),
-    "albedo": ("probe", "patch_row", "patch_col", "channel"),
-    "shading": ("probe", "patch_row", "patch_col"),
-    "light_cube": ("probe", "face", "face_row", "face_col", "channel"),
-    "depth_cube": ("probe", "face", "face_row", "face_col"),
+    "images": ("image_id", "row", "col", "channel"),
+    "light_sh": ("probe_id", "sh_coeff", "channel"),
+    "depth_sh": ("probe_id", "sh_coeff"),
+    "albedo": ("probe_id", "patch_row", "patch_col", "channel"),
+    "shading": ("probe_id", "patch_row", "patch_col"),
+    "light_cube": ("probe_id", "face", "face_row", "face_col", "channel"),
+    "depth_cube": ("probe_id", "face", "face_row", "face_col"),
     "sh_l": ("sh_coeff",),
     "sh_m": ("sh_coeff",),
+    "image_id": ("image_id",),
+    "probe_id": ("probe_id",),
+    "face": ("face",),
 }
 
 IMAGES_PER_SHARD = 16

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from svlight.dataset.layout import DIMS, PATCH_TARGET, PROBE_CUBE_ARRAYS, SH_COEFFS
+from svlight.dataset.targets import ALBEDO_MIN, MIN_VALID_SHARE, SHADING_CAP
 from svlight.geometry.cubemap import FACE_NAMES, face_axes
 
 COLOUR_SPACE = "linear Rec.709 RGB (sRGB/Rec.709 primaries, D65 white, no transfer curve)"
@@ -93,6 +94,9 @@ def array_attrs(name: str, far_m: float, face_size: int) -> dict[str, Any]:
         "depth_sh": {"long_name": "SH coefficients of the probe's depth cubemap", "units": "m", "sh_basis": SH_BASIS,
                      "definition": DEPTH_SH_DEF, "depth_far_m": float(far_m), "frame": PROBE_FRAME,
                      "coordinates": "sh_l sh_m"},
+        "image_id": {"long_name": "image id (images.parquet image_id) of each image row", "units": "1"},
+        "probe_id": {"long_name": "probe id (probes.parquet probe_id) of each probe row", "units": "1"},
+        "face": {"long_name": "cube face label of each face index (svlight face order)", "units": "1"},
         "sh_l": {"long_name": "SH degree l of each coefficient", "units": "1"},
         "sh_m": {"long_name": "SH order m of each coefficient (k = l(l+1) + m)", "units": "1"},
         "albedo": {"long_name": f"mean albedo of the {PATCH_TARGET}x{PATCH_TARGET} cells of the local patch",
@@ -100,7 +104,12 @@ def array_attrs(name: str, far_m: float, face_size: int) -> dict[str, Any]:
                    "note": "patch = 150/341 of the width by 150/256 of the height, centred on the probe pixel; "
                            "cells past the border take the nearest border pixels"},
         "shading": {"long_name": "mean shading of the local patch's cells", "units": "1 (relative)",
-                    "definition": "luminance(image) / max(luminance(albedo), 1e-3), Rec.709 luminance weights"},
+                    "definition": f"mean over the cell's pixels with luminance(albedo) >= {ALBEDO_MIN:g} of "
+                                  "luminance(image) / luminance(albedo), Rec.709 luminance weights",
+                    "masked": f"NaN where fewer than {MIN_VALID_SHARE:.0%} of the cell's pixels have "
+                              f"luminance(albedo) >= {ALBEDO_MIN:g} (a window, the sky) or the mean exceeds "
+                              f"{SHADING_CAP:g} (an emitter's own light); losses skip masked cells",
+                    "valid_max": SHADING_CAP},
         "light_cube": {"long_name": "probe light cubemap", "units": RADIANCE_UNITS, "colour_space": COLOUR_SPACE,
                        "frame": PROBE_FRAME, "cube_face_order": list(FACE_NAMES),
                        "cube_face_orientation": _face_strings(), "cube_texel_centres": TEXELS,
@@ -153,8 +162,9 @@ def field_dictionary(face_size: int, far_m: float, cubemaps: bool = True) -> dic
               "albedo": f"[N_probe, {PATCH_TARGET}, {PATCH_TARGET}, 3] float32",
               "shading": f"[N_probe, {PATCH_TARGET}, {PATCH_TARGET}] float32",
               "light_cube": f"[N_probe, 6, {n}, {n}, 3] float32", "depth_cube": f"[N_probe, 6, {n}, {n}] float32",
-              "sh_l": f"[{SH_COEFFS}] int8", "sh_m": f"[{SH_COEFFS}] int8"}
-    names = [k for k in DIMS if cubemaps or k not in PROBE_CUBE_ARRAYS]
+              "sh_l": f"[{SH_COEFFS}] int8", "sh_m": f"[{SH_COEFFS}] int8",
+              "image_id": "[N_image] string", "probe_id": "[N_probe] string", "face": "[6] string"}
+    names = [k for k in DIMS if cubemaps or k not in (*PROBE_CUBE_ARRAYS, "face")]
     fields["<split>.zarr"] = {
         name: f"{shapes[name]} dims {'/'.join(DIMS[name])}: {a['long_name']}; units {a['units']}"
         for name, a in ((k, array_attrs(k, far_m, face_size)) for k in names)

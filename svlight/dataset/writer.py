@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import hashlib
+import warnings
 from typing import Any
 
 import numpy as np
 import zarr
 
-from svlight.dataset.layout import (CUBES_PER_SHARD, DIMS, IMAGES_PER_SHARD, PROBE_ARRAYS, PROBE_CUBE_ARRAYS,
-                                    PROBES_PER_SHARD, SH_COEFFS, SH_COORDS)
+from svlight.dataset.layout import (CUBES_PER_SHARD, DIMS, FACE_COORD, IMAGES_PER_SHARD, PROBE_ARRAYS,
+                                    PROBE_CUBE_ARRAYS, PROBES_PER_SHARD, SH_COEFFS, SH_COORDS)
+from svlight.geometry.cubemap import FACE_NAMES
 from svlight.sh.basis import degree_of, order_of
-from svlight.storage.keys import KEY_LENGTH
+from svlight.storage.keys import KEY_LENGTH, block_bytes
 from svlight.storage.store import Store
 
 
@@ -22,7 +24,9 @@ class SplitWriter:
     ``array_attrs`` (name -> dict); ``group_attrs`` go on the group. With ``face_size`` the probe
     cubemaps (``layout.PROBE_CUBE_ARRAYS``) are created too. Checksums are accumulated while
     writing (same value as ``keys.array_checksum`` of the whole stored array), so a large dataset
-    is never read back to be checksummed.
+    is never read back to be checksummed. The coordinate arrays ``image_id`` and ``probe_id``
+    (strings) are appended like the others; ``face`` (the face
+    labels) is written here when there are cubemaps.
     """
 
     def __init__(self, store: Store, rel_dir: str, split: str, n_images: int, image_hw: tuple[int, int],
@@ -53,6 +57,13 @@ class SplitWriter:
             self.arrays[name] = self.group.create_array(
                 name, shape=(SH_COEFFS,), dtype="int8", chunks=(SH_COEFFS,), fill_value=0,
                 dimension_names=DIMS[name], attributes=(array_attrs or {}).get(name))
+        coords = {"image_id": (n_images, IMAGES_PER_SHARD * 64), "probe_id": (n_probes, PROBES_PER_SHARD)}
+        if face_size is not None:
+            coords[FACE_COORD] = (6, 6)
+        for name, (n, per_chunk) in coords.items():  # Zarr's variable-length "string": xarray, zarr readers
+            self.arrays[name] = self.group.create_array(
+                name, shape=(n,), dtype=str, chunks=(max(1, min(per_chunk, n)),), fill_value="",
+                dimension_names=DIMS[name], attributes=(array_attrs or {}).get(name))
         self._next = {k: 0 for k in self.arrays}
         self._hash = {}
         for k, a in self.arrays.items():
@@ -62,6 +73,8 @@ class SplitWriter:
         k = np.arange(SH_COEFFS)
         self.append("sh_l", degree_of(k))
         self.append("sh_m", order_of(k))
+        if FACE_COORD in self.arrays:
+            self.append(FACE_COORD, np.array(FACE_NAMES))
 
     def append(self, name: str, block: np.ndarray) -> None:
         """Write the next ``len(block)`` items of one array (blocks of a shard's size write fastest)."""
@@ -72,7 +85,7 @@ class SplitWriter:
             raise ValueError(f"{self.rel}/{name}: {start + len(block)} items exceed its {arr.shape[0]}")
         if len(block):
             arr[start : start + len(block)] = block
-            self._hash[name].update(block.tobytes())
+            self._hash[name].update(block_bytes(block, arr.dtype))
         self._next[name] = start + len(block)
 
     def checksums(self) -> dict[str, str]:
@@ -89,8 +102,6 @@ class SplitWriter:
 
 def consolidate(store: Store, rel: str) -> None:
     """Consolidated metadata of a finished group (zarr warns that v3 has no spec for it yet; it is read widely)."""
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         zarr.consolidate_metadata(store.zarr_store(rel))

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from svlight.dataset.targets import patch_bounds, patch_targets
@@ -78,14 +79,15 @@ def gbuffer_sheet(image_id: str, rgb: np.ndarray, albedo: np.ndarray, normal: np
         ax.set_axis_off()
     if targets:
         for i, t in enumerate(targets):
-            # Each probe on its own scale: a patch seeing through a window (albedo 0 there) has shading
-            # thousands of times its neighbours'.
-            s_max = max(float(np.percentile(t.shading, 95)), 1e-6)
+            # Each probe on its own scale; masked cells (a window, the sky, an emitter: NaN) show in red.
+            finite = t.shading[np.isfinite(t.shading)]
+            s_max = max(float(np.percentile(finite, 95)), 1e-6) if finite.size else 1.0
             a = fig.add_subplot(grid[1, 2 * i])
             a.imshow(np.clip(t.albedo, 0, 1) ** (1 / 2.2), interpolation="nearest")
             a.set_title(f"q{t.quadrant} albedo", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=9)
             s = fig.add_subplot(grid[1, 2 * i + 1])
-            s.imshow(t.shading, cmap="gray", vmin=0.0, vmax=s_max, interpolation="nearest")
+            grey = colormaps["gray"].with_extremes(bad="#d04040")
+            s.imshow(np.ma.masked_invalid(t.shading), cmap=grey, vmin=0.0, vmax=s_max, interpolation="nearest")
             s.set_title(f"q{t.quadrant} shading ≤{s_max:.3g}", color=QUADRANT_COLOURS[t.quadrant % 4], fontsize=9)
             for ax in (a, s):
                 ax.set_axis_off()

@@ -121,7 +121,7 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
     targets: dict[str, list[np.ndarray]] = defaultdict(list)
     p_index = 0
     for b in range(0, len(images), IMAGES_PER_SHARD):
-        block = []
+        block, block_ids, probe_ids = [], [], []
         cubes: dict[str, list[np.ndarray]] = defaultdict(list)  # streamed per block: cubemaps are large
         for i_local, img in enumerate(images[b : b + IMAGES_PER_SHARD]):
             i = b + i_local
@@ -130,6 +130,7 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
             if rgb.shape[:2] != (h, w):
                 raise ValueError(f"image {img['image_id']} is {rgb.shape[1]}x{rgb.shape[0]}, the dataset {w}x{h}")
             block.append(rgb)
+            block_ids.append(img["image_id"])
             image_rows.append({"image_id": img["image_id"], "house_id": img["house_id"], "scene_id": img["scene_id"],
                                "split": split, "index": i, "width": w, "height": h, "fov_deg": img["fov_deg"],
                                **intrinsics(w, h, img["fov_deg"]), "camera_to_world": camera_to_world(img)})
@@ -147,6 +148,7 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
                 targets["depth_sh"].append(sh["depth_sh"][p["index"]])
                 targets["albedo"].append(alb)
                 targets["shading"].append(shade)
+                probe_ids.append(p["probe_id"])
                 probe_rows.append({
                     "probe_id": p["probe_id"], "image_id": img["image_id"], "house_id": img["house_id"],
                     "split": split, "index": p_index, "image_index": i, "quadrant": p["quadrant"], "u": p["u"],
@@ -155,6 +157,8 @@ def _write_split(ctx: UnitContext, split: str, images: list[dict], probes_by_ima
                     "light_residual": p["light_residual"], "depth_residual": p["depth_residual"]})
                 p_index += 1
         writer.append("images", np.stack(block))
+        writer.append("image_id", np.array(block_ids))
+        writer.append("probe_id", np.array(probe_ids, dtype=str))
         for name, items in cubes.items():
             writer.append(name, np.stack(items))
     for name in ("light_sh", "depth_sh", "albedo", "shading"):
@@ -203,7 +207,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="split",
-    version=3,
+    version=4,  # 4: probe_id / image_id / face coordinate arrays (dims renamed); shading cells masked (NaN)
     inputs=("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes", "filter",
             "sh_fit"),
     config=("split", "build", "probes"),

@@ -73,5 +73,16 @@ def streamed_array_checksum(dtype: np.dtype, shape: tuple[int, ...], blocks: Ite
     h = hashlib.sha256()
     h.update(f"{np.dtype(dtype).str}|{tuple(shape)}|".encode())
     for block in blocks:
-        h.update(np.ascontiguousarray(block, dtype=dtype).tobytes())
+        h.update(block_bytes(block, dtype))
     return h.hexdigest()[:KEY_LENGTH]
+
+
+def block_bytes(block: np.ndarray, dtype: np.dtype) -> bytes:
+    """The bytes a checksum covers: C-order values; for variable-length strings (numpy's StringDType,
+    what Zarr's "string" arrays read as) their UTF-8 text, each length-prefixed: their memory holds
+    pointers, not the text. Fixed-width strings keep their C-order bytes, as before."""
+    dt = np.dtype(dtype)
+    if dt.kind in "TO":
+        texts = (str(x).encode() for x in np.asarray(block).ravel())
+        return b"".join(len(t).to_bytes(4, "little") + t for t in texts)
+    return np.ascontiguousarray(block, dtype=dt).tobytes()

@@ -15,6 +15,9 @@ Choices where the paper leaves room:
 - SH losses average over all 36 coefficients (degrees 0-5) per channel; the paper's sum bound
   l = 0..4 contradicts its own 36-value normaliser and the 5th-order SH it predicts.
 - Albedo, shading and patch enter the intrinsic losses as logs, ``log(max(x, LOG_EPS))``.
+- Cells whose shading target is NaN (masked by the dataset: a window, the sky or an emitter fills
+  them, docs/dataset.md) are left out of both intrinsic losses: their albedo is no surface's and
+  their log-shading target would be a radiance over ~0, which the loss would chase (loss spikes).
 - ``L_da`` is the *mean* cross-entropy over the batch (the paper writes a sum), so that its scale
   does not depend on the batch size, like the other terms. It uses every sample, synthetic
   (label 0) and real (label 1).
@@ -48,16 +51,34 @@ def sh_mse(pred: Tensor, target: Tensor) -> Tensor:
     return F.mse_loss(pred, target)
 
 
+def _masked_mse(pred: Tensor, target: Tensor, mask: Tensor | None) -> Tensor:
+    """MSE over the elements where ``mask`` (broadcast to ``pred``) is True; 0 when none is."""
+    if mask is None:
+        return F.mse_loss(pred, target)
+    mask = mask.expand_as(pred)
+    diff = torch.where(mask, pred - torch.where(mask, target, torch.zeros_like(target)), torch.zeros_like(pred))
+    return (diff ** 2).sum() / mask.sum().clamp_min(1)
+
+
+def shading_mask(shading_target: Tensor) -> Tensor:
+    """Cells with a measured shading target (``[B,1,7,7]`` bool): NaN marks a masked cell."""
+    return torch.isfinite(shading_target)
+
+
 def rs_mse(albedo: Tensor, log_shading: Tensor, albedo_target: Tensor,
            shading_target: Tensor) -> Tensor:
-    """L_rs-mse: MSE of log-albedo plus MSE of log-shading against the targets."""
-    return (F.mse_loss(_safe_log(albedo), _safe_log(albedo_target))
-            + F.mse_loss(log_shading, _safe_log(shading_target)))
+    """L_rs-mse: MSE of log-albedo plus MSE of log-shading against the targets, over measured cells."""
+    mask = shading_mask(shading_target)
+    return (_masked_mse(_safe_log(albedo), _safe_log(albedo_target), mask)
+            + _masked_mse(log_shading, _safe_log(shading_target), mask))
 
 
-def rs_recons(albedo: Tensor, log_shading: Tensor, patch: Tensor) -> Tensor:
-    """L_rs-recons: MSE between log(patch) and log-albedo + log-shading (grey shading broadcast)."""
-    return F.mse_loss(_safe_log(albedo) + log_shading, _safe_log(patch))
+def rs_recons(albedo: Tensor, log_shading: Tensor, patch: Tensor, mask: Tensor | None = None) -> Tensor:
+    """L_rs-recons: MSE between log(patch) and log-albedo + log-shading (grey shading broadcast).
+
+    ``mask`` (``[B,1,7,7]``, e.g. ``shading_mask`` of the targets) leaves cells out.
+    """
+    return _masked_mse(_safe_log(albedo) + log_shading, _safe_log(patch), mask)
 
 
 def domain_cross_entropy(logits: Tensor, is_real: Tensor) -> Tensor:
@@ -78,7 +99,7 @@ def total_loss(outputs: dict[str, Tensor], batch: dict[str, Tensor],
         l_dsh = sh_mse(outputs["depth_sh"][syn], batch["depth_sh"][syn])
         albedo, log_s = outputs["albedo"][syn], outputs["log_shading"][syn]
         l_rs = rs_mse(albedo, log_s, batch["albedo"][syn], batch["shading"][syn])
-        l_rec = rs_recons(albedo, log_s, batch["patch_7x7"][syn])
+        l_rec = rs_recons(albedo, log_s, batch["patch_7x7"][syn], shading_mask(batch["shading"][syn]))
     else:
         l_ish = l_dsh = l_rs = l_rec = l_da.new_zeros(())
     loss = l_ish + l_dsh + l_rs + l_rec + lam * l_da
