@@ -47,3 +47,22 @@ def test_evaluate_writes_tables_and_plots(tmp_path: Path) -> None:
     # the perfect-global baseline knows the true mean light, so it beats an untrained network
     assert syn["summary"]["global"]["all"]["sh_mae_0"]["mean"] < syn["summary"]["model"]["all"]["sh_mae_0"]["mean"]
     assert "| 2-5 (MAE) |" in md and "Off-center" in md and "bunny_si_rmse" in md and "Real" not in md
+
+
+def test_a_failed_evaluation_leaves_no_results_folder(tmp_path: Path) -> None:
+    import pytest
+
+    data = write_dataset(tmp_path / "ds", n_images=3, probes_per_image=2, n_val=1)
+    bad = tmp_path / "run" / "last.pth"
+    bad.parent.mkdir()
+    bad.write_bytes(b"not a checkpoint")
+    cfg = EvaluateConfig(bootstrap=10, relight_size=8, grid_rows=1, batch_size=4, max_probes=2)
+    with pytest.raises(ValueError, match="last.pth"):
+        evaluate(str(bad), data, str(tmp_path / "run" / "eval"), cfg, device="cpu", log=lambda _: None)
+    assert not (tmp_path / "run" / "eval").exists()
+    # a folder that was there before is the user's: it stays
+    keep = tmp_path / "mine"
+    keep.mkdir()
+    with pytest.raises(ValueError):
+        evaluate(str(bad), data, str(keep), cfg, device="cpu", log=lambda _: None)
+    assert keep.is_dir()

@@ -96,6 +96,10 @@ def write_dataset(path: str | Path, n_images: int = 6, hw: tuple[int, int] = (48
             writer.append("images", np.stack(d["images"]))
             for name in ("light_sh", "depth_sh", "albedo", "shading"):
                 writer.append(name, np.stack(d[name]))
+            rows = sorted((r for r in image_rows if r["split"] == split), key=lambda r: r["index"])
+            writer.append("image_id", np.array([r["image_id"] for r in rows]))
+            rows = sorted((r for r in probe_rows if r["split"] == split), key=lambda r: r["index"])
+            writer.append("probe_id", np.array([r["probe_id"] for r in rows]))
         writer.checksums()  # raises unless every item was written
     pq.write_table(pa.Table.from_pylist(image_rows, schema=IMAGES_SCHEMA), path / "images.parquet")
     pq.write_table(pa.Table.from_pylist(probe_rows, schema=PROBES_SCHEMA), path / "probes.parquet")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -79,9 +80,20 @@ def evaluate(run_dir: str, dataset_path: str, out_dir: str, cfg: EvaluateConfig,
     """Evaluate ``run_dir``'s checkpoint; write tables and plots to ``out_dir``.
 
     Returns the contents of ``results.json`` plus ``"markdown"``, the text of ``results.md``.
+    Nothing is left behind on failure: a results folder this call created is removed again.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    created = not out.exists()
+    try:
+        return _evaluate(run_dir, dataset_path, out, cfg, real_dir=real_dir, device=device, log=log)
+    except BaseException:  # a bad checkpoint, an empty split, Ctrl-C: no half-written results folder
+        if created and out.is_dir():
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+
+
+def _evaluate(run_dir: str, dataset_path: str, out: Path, cfg: EvaluateConfig, *, real_dir: str | None,
+              device: str, log: Callable[[str], Any]) -> dict:
     dev = resolve_device(device)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
@@ -97,6 +109,7 @@ def evaluate(run_dir: str, dataset_path: str, out_dir: str, cfg: EvaluateConfig,
     if cfg.max_probes and probes.num_rows > cfg.max_probes:
         rows = np.sort(np.random.default_rng(cfg.seed).choice(probes.num_rows, cfg.max_probes, replace=False))
     log(f"evaluating {ckpt} on {len(rows)} {SPLIT} probes (device {dev})")
+    out.mkdir(parents=True, exist_ok=True)  # only once the checkpoint and the dataset have loaded
 
     train_mean = dataset_mean_sh(ds, "train") if ds.probes("train").num_rows else None
     estimates = {"model": model_estimate(model, dataset_path, SPLIT, rows, dev, cfg.batch_size),
