@@ -144,13 +144,10 @@ class CamerasConfig:
                                        "fewer objects asks for all of them (docs/pipeline.md)")
     min_hit_fraction: float = opt(0.6, range=(0.0, 1.0),
                                   doc="views whose rays mostly leave the house (windows, doors) are rejected")
-    max_emitter_fraction: float = opt(0.1, range=(0.0, 1.0),
-                                      doc="views where more of the ray grid hits an emitter (a lamp shade, a ceiling "
-                                          "panel) are rejected before rendering: they render blown out "
-                                          "(docs/pipeline.md, light-dominated views)")
-    max_sky_fraction: float = opt(0.25, range=(0.0, 1.0),
-                                  doc="views where more of the ray grid leaves the house (the sky through a window "
-                                      "or door) are rejected before rendering")
+    max_light_fraction: float = opt(0.12, range=(0.0, 1.0),
+                                    doc="views where more of the ray grid sees a light directly, an emitter (a lamp "
+                                        "shade, a ceiling panel) or the sky through a window, are rejected before "
+                                        "rendering: they render blown out (docs/pipeline.md, light-dominated views)")
     max_tries: int = opt(20, range=(1, 10_000))
     min_headroom_m: float = opt(2.0, range=(0.1, 20.0),
                                 doc="a horizontal surface is walkable floor when the next surface above is at least "

@@ -12,9 +12,9 @@ image centre hits a surface closer than ``min_wall_distance``, when one shape ta
 ``max_single_surface_fraction`` of a low-resolution grid of camera rays, when fewer than
 ``min_hit_fraction`` of the grid rays hit anything (a view mostly out of a window), or when the
 grid sees fewer than ``min_visible_objects`` objects (a view of bare walls and floor; a room with
-fewer objects than that asks for all of them; a bare room asks for none), or when a light fills the
-view: more than ``max_emitter_fraction`` of the grid rays hit an emitter (a lamp shade, a ceiling
-panel), or more than ``max_sky_fraction`` leave the house (the sky through a window). Such a view
+fewer objects than that asks for all of them; a bare room asks for none), or when lights fill the
+view: more than ``max_light_fraction`` of the grid rays hit an emitter (a lamp shade, a ceiling
+panel) or leave the house (the sky through a window). Such a view
 renders with a fifth of its pixels blown out at any exposure that shows the room; the geometry
 decides what it can before rendering, and ``probe_sampling`` judges the rendered image (pixels over
 10x its median). An object is a piece
@@ -112,6 +112,7 @@ def view_figures(
     return {
         "emitter_fraction": float(np.mean(on_emitter)),
         "sky_fraction": float(np.mean(grid_idx < 0)),  # rays that leave the house: the sky through windows, doors
+        "light_fraction": float(np.mean(on_emitter | (grid_idx < 0))),
         "visible_objects": int(len(np.unique(seen[seen >= 0]))),
         "surfaces": int(len(shapes)),
         "wall_distance_m": float(hits.t[-1]) if index[-1] >= 0 else float("inf"),  # inf: escapes (window)
@@ -133,8 +134,7 @@ def placement_reason(floor: tuple[float, float] | None, inside: float, min_insid
 
 def rejection_reason(
     figures: dict[str, Any], min_wall_distance: float, max_single_surface_fraction: float,
-    min_hit_fraction: float = 0.5, min_visible_objects: int = 0, max_emitter_fraction: float = 1.0,
-    max_sky_fraction: float = 1.0,
+    min_hit_fraction: float = 0.5, min_visible_objects: int = 0, max_light_fraction: float = 1.0,
 ) -> str | None:
     """Why a view is unusable, or None (``min_visible_objects``: already capped at the room's objects)."""
     if figures["hit_fraction"] < min_hit_fraction:
@@ -149,10 +149,9 @@ def rejection_reason(
         )
     if figures.get("visible_objects", 0) < min_visible_objects:
         return f"sees {figures.get('visible_objects', 0)} object(s) (< {min_visible_objects})"
-    if figures.get("emitter_fraction", 0.0) > max_emitter_fraction:
-        return f"emitters fill {figures['emitter_fraction']:.0%} of the view (> {max_emitter_fraction:.0%})"
-    if figures.get("sky_fraction", 0.0) > max_sky_fraction:
-        return f"the sky fills {figures['sky_fraction']:.0%} of the view (> {max_sky_fraction:.0%})"
+    if figures.get("light_fraction", 0.0) > max_light_fraction:
+        return (f"lights fill {figures['light_fraction']:.0%} of the view (emitters {figures['emitter_fraction']:.0%}, "
+                f"sky {figures['sky_fraction']:.0%}; > {max_light_fraction:.0%})")
     return None
 
 
@@ -209,8 +208,7 @@ def sample_viewpoints(
     max_single_surface_fraction: float = 0.7,
     min_hit_fraction: float = 0.5,
     min_visible_objects: int = 0,
-    max_emitter_fraction: float = 1.0,
-    max_sky_fraction: float = 1.0,
+    max_light_fraction: float = 1.0,
     min_headroom: float = 2.0,
     min_inside: float = 0.7,
     probe_res: int = 16,
@@ -248,7 +246,7 @@ def sample_viewpoints(
         if reason is None:
             figures = view_figures(scene, pose, width, height, probe_res, labels, objects, see_through, emitters)
             reason = rejection_reason(figures, min_wall_distance, max_single_surface_fraction, min_hit_fraction,
-                                      min_visible_objects, max_emitter_fraction, max_sky_fraction)
+                                      min_visible_objects, max_light_fraction)
         validity = {"valid": reason is None, "reason": reason, **placed, **figures, "candidate": pose}
         out.append((pose if reason is None else None, validity))
     return out

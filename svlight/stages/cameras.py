@@ -60,7 +60,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
                 pitch_range=cfg.pitch_deg, fov_range=cfg.fov_deg, min_wall_distance=rules.min_wall_distance,
                 max_single_surface_fraction=cfg.max_single_surface_fraction,
                 min_hit_fraction=cfg.min_hit_fraction, min_visible_objects=wanted_objects,
-                max_emitter_fraction=cfg.max_emitter_fraction, max_sky_fraction=cfg.max_sky_fraction,
+                max_light_fraction=cfg.max_light_fraction,
                 min_headroom=rules.min_headroom, min_inside=rules.min_inside, labels=labels,
                 objects=objects, see_through=see_through, emitters=emitters)
             figures = {k: v for k, v in validity.items() if k not in ("candidate", "valid", "reason")}
@@ -98,7 +98,7 @@ def _reason_kind(reason: str) -> str:
 
 STAGE = Stage(
     name="cameras",
-    version=4,  # 4: light-dominated views (emitters, sky) rejected; emitter_fraction, sky_fraction figures
+    version=4,  # 4: light-dominated views (emitters or sky) rejected; emitter/sky/light_fraction figures
     inputs=("lights",),
     config=("cameras", "camera_render.width", "camera_render.height"),
     unit="scene variant",
