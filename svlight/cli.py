@@ -204,6 +204,16 @@ def _engine_errors(root: str):
             signal.signal(signal.SIGTERM, previous)
 
 
+def _refuse_scalar_only_features(config: Config) -> None:
+    """A machine without libLLVM >= 16 runs scalar_rgb: refuse (exit 3) what only the JIT variants run."""
+    from svlight.mitsuba.variant import jit_only_settings, scalar_refusal
+
+    settings = jit_only_settings(config.camera_render.integrator, config.probes.integrator, config.probes.portals)
+    refusal = scalar_refusal(config.render.variant, settings)
+    if refusal is not None:
+        _fail(refusal, EXIT_ENVIRONMENT)
+
+
 def _preflight(config: Config) -> None:
     """Config errors that only the file system shows, refused before the build starts."""
     from svlight.stages.panoramas import user_files
@@ -216,6 +226,7 @@ def _build(config: Config, out_root: str, only, until, workers, scheduler, clust
         _preflight(config)
     except ConfigError as exc:
         _fail(str(exc))
+    _refuse_scalar_only_features(config)
     opts = BuildOptions(only=only, until=until, retry_failed=retry_failed, workers=workers,
                         scheduler=scheduler, cluster=cluster)
     with _engine_errors(out_root):

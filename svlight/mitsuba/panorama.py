@@ -26,6 +26,7 @@ import drjit as dr
 import mitsuba as mi
 import numpy as np
 
+from svlight.mitsuba.variant import is_jit_variant
 from svlight.geometry.cubemap import latlong_directions, latlong_solid_angles
 from svlight.mitsuba.errors import HDRFileError
 from svlight.imaging.tonemap import median_exposure, tonemap
@@ -44,6 +45,13 @@ def sun_direction(elevation_deg: float, azimuth_deg: float) -> np.ndarray:
 def _eval_emitter(emitter: mi.Emitter, directions: np.ndarray) -> np.ndarray:
     """Radiance an environment emitter sends toward the origin from each direction, ``[N, 3]``."""
     d = np.asarray(directions, np.float64).reshape(-1, 3)
+    if not is_jit_variant():  # scalar_rgb: one direction per call (its types hold one value)
+        si = mi.SurfaceInteraction3f()
+        out = np.empty((len(d), 3), np.float64)
+        for i, (x, y, z) in enumerate(-d):
+            si.wi = mi.Vector3f(float(x), float(y), float(z))
+            out[i] = np.asarray(emitter.eval(si), np.float64)
+        return out
     si = dr.zeros(mi.SurfaceInteraction3f, len(d))
     si.wi = mi.Vector3f(*(mi.Float(-c) for c in d.T))  # eval looks along -wi
     return np.asarray(emitter.eval(si), np.float64).reshape(3, -1).T

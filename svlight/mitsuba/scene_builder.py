@@ -167,12 +167,17 @@ def shape_mesh(index: int, shape: Shape, emission: np.ndarray, textures: Texture
         has_vertex_normals=normals is not None, has_vertex_texcoords=uvs is not None, props=props,
     )
     params = mi.traverse(mesh)
-    params["vertex_positions"] = mi.Float(vertices.ravel())
-    params["faces"] = mi.UInt32(faces.astype(np.uint32).ravel())
+    # Each buffer is built with the type the variant gives it (mi.Float under the JIT variants,
+    # drjit.scalar.ArrayXf under scalar_rgb, where mi.Float is a Python float).
+    def put(name: str, values: np.ndarray) -> None:
+        params[name] = type(params[name])(values)
+
+    put("vertex_positions", vertices.ravel())
+    put("faces", faces.astype(np.uint32).ravel())
     if normals is not None:
-        params["vertex_normals"] = mi.Float(normals.ravel())
+        put("vertex_normals", normals.ravel())
     if uvs is not None:
-        params["vertex_texcoords"] = mi.Float(np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1).ravel())
+        put("vertex_texcoords", np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1).astype(np.float32).ravel())
     params.update()
     return mesh
 

@@ -60,10 +60,37 @@ def choose_variant(requested: str = "auto") -> str:
             return variant
     warnings.warn(
         "Neither CUDA nor LLVM works with Mitsuba here, falling back to scalar_rgb (about 3x slower). "
-        "Install libLLVM >= 16 (e.g. `apt-get install libllvm19`) to enable llvm_ad_rgb.",
+        "Install libLLVM >= 16 (e.g. `apt-get install libllvm19`), or without root point DRJIT_LIBLLVM_PATH "
+        "at a libLLVM.so >= 16 of your own, to enable llvm_ad_rgb.",
         stacklevel=2,
     )
     return FALLBACK_VARIANT
+
+
+# Settings whose code runs vectorised through Dr.Jit only (the BDPT integrator, the portal emitter):
+# under scalar_rgb they cannot run, and a build must say so before any unit is tried.
+JIT_ONLY_SETTINGS = ("camera_render.integrator = 'bdpt'", "probes.integrator = 'bdpt'", "probes.portals = true")
+
+
+def jit_only_settings(camera_integrator: str, probe_integrator: str, portals: bool) -> list[str]:
+    """Which of the given settings need a JIT variant (``JIT_ONLY_SETTINGS``)."""
+    used = (camera_integrator == "bdpt", probe_integrator == "bdpt", bool(portals))
+    return [name for name, on in zip(JIT_ONLY_SETTINGS, used) if on]
+
+
+def scalar_refusal(requested: str, settings: list[str]) -> str | None:
+    """One line refusing a build whose ``settings`` need a JIT variant when only scalar_rgb runs, else None.
+
+    Only probes the variants when some setting needs them (the probe is a subprocess).
+    """
+    if not settings or choose_variant(requested) != FALLBACK_VARIANT:
+        return None
+    needs = f"{', '.join(settings)} needs the llvm_ad_rgb (or cuda_ad_rgb) variant"
+    if requested == FALLBACK_VARIANT:
+        return f"{needs}, but render.variant = 'scalar_rgb': set render.variant = 'auto' or use the path integrator"
+    return (f"{needs}, but only scalar_rgb runs here (no libLLVM >= 16): install libllvm19, or set "
+            "DRJIT_LIBLLVM_PATH to a libLLVM.so of version 16 or newer (README), or use the path integrator "
+            "without portals")
 
 
 def activate(variant: str, threads: int | None = None) -> str:
