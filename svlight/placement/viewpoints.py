@@ -14,10 +14,10 @@ image centre hits a surface closer than ``min_wall_distance``, when one shape ta
 grid sees fewer than ``min_visible_objects`` objects (a view of bare walls and floor; a room with
 fewer objects than that asks for all of them; a bare room asks for none), or when lights fill the
 view: more than ``max_light_fraction`` of the grid rays hit an emitter (a lamp shade, a ceiling
-panel) or leave the house (the sky through a window). Such a view
-renders with a fifth of its pixels blown out at any exposure that shows the room; the geometry
-decides what it can before rendering, and ``probe_sampling`` judges the rendered image (pixels over
-10x its median). An object is a piece
+panel) or leave the house (the sky through a window). Such a view renders with a fifth of its
+pixels blown out at any exposure that shows the room; the geometry decides what it can before
+rendering, and ``probe_sampling`` judges the rendered image (pixels over 10x its median). An
+object is a piece
 of furniture of the source (procedural houses list them in ``meta["pieces"]``, lamps included
 through their furniture-labelled parts; other sources: each shape labelled furniture); it is
 seen when at least one grid ray hits one of its shapes first. Glass (dielectric
@@ -80,7 +80,11 @@ def objects_in_room(record: SceneRecord, objects: np.ndarray, room: int) -> int:
 
 
 def scene_emitters(record: SceneRecord) -> np.ndarray:
-    """Emitter flag per shape of a record (lamp shades, ceiling panels: what a camera sees as a light)."""
+    """Emitter flag per shape of a record (lamp shades, ceiling panels: what a camera sees as a light).
+
+    The source's emitters, whatever the lights stage scales them to: the cameras stage reads geometry
+    only, and one emitter turned off makes the rule stricter, never looser.
+    """
     return np.array([s.is_emitter for s in record.shapes], bool)
 
 
