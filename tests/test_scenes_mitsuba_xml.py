@@ -229,7 +229,13 @@ def test_unusual_bsdfs_map_to_the_nearest_material_with_a_note(tmp_path: Path) -
     assert s["textured_ball"].reflectance == pytest.approx((0.57758,) * 3, abs=1e-4)  # sRGB 200 decoded
     assert m["curtain"].opacity == pytest.approx(0.25) and m["curtain"].kind == "dielectric"
     assert m["curtain"].roughness == pytest.approx(0.3) and m["curtain"].distribution == "beckmann"
-    noted = {(a["shape"], a["note"].split(":")[0].split(" (")[0]) for a in rec.meta["approximated"]}
+    # Mitsuba renders the file's own BSDFs (source_bsdf); svlight's Material of them is noted where it
+    # leaves something out. Only the textured sphere (no UVs once tessellated) is rendered from that Material.
+    assert s["bumpy"].source_bsdf["type"] == "bumpmap" and s["blend"].source_bsdf["type"] == "blendbsdf"
+    assert s["textured_ball"].source_bsdf is None
+    assert [(r["shape"], r["replacement"]) for r in rec.meta["replaced_bsdfs"]] == [("textured_ball", "diffuse")]
+    notes = rec.meta.get("approximated", []) + rec.meta.get("material_notes", [])
+    noted = {(a["shape"], a["note"].split(":")[0].split(" (")[0]) for a in notes}
     assert noted >= {("bumpy", "bumpmap dropped"), ("blend", "blendbsdf"),
                      ("numeric_metal", "conductor with numeric eta/k"),
                      ("checker", "procedural texture 'reflectance' replaced by its mean colour"),

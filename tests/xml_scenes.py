@@ -157,3 +157,71 @@ def write_room(folder: Path, reference: bool = False, name: str = "scene.xml") -
     path = folder / name
     path.write_text(xml)
     return path
+
+
+# -- one BSDF under test in a tiny lit room (tests/test_scenes_mitsuba_xml_bsdf_kinds.py) ---------------
+KIND_WIDTH, KIND_HEIGHT = 40, 30
+
+
+def kind_texture_pixels(seed: int = 3, channels: int = 3) -> np.ndarray:
+    """8x8 sRGB uint8 with a bright left half: a wrong UV flip, scale or gamma moves the mean."""
+    rng = np.random.default_rng(seed)
+    px = rng.integers(30, 120, (8, 8, channels))
+    px[:, :4] += 120
+    return np.clip(px, 0, 255).astype(np.uint8)
+
+
+def write_kind_scene(folder: Path, bsdf: str, name: str = "kind.xml") -> Path:
+    """A floor, a back wall, an area light and a constant sky; a cube, a panel facing the camera and a
+    panel facing away (its back seen) carry ``bsdf`` (an XML ``<bsdf>`` element, id "under_test").
+
+    Render settings are Mitsuba's own reference (path, box filter, independent sampler): svlight's
+    ingest drops them, ``mi.load_file`` renders with them.
+    """
+    import mitsuba as mi
+
+    folder.mkdir(parents=True, exist_ok=True)
+    mi.Bitmap(kind_texture_pixels()).write(str(folder / "colour.png"))
+    mi.Bitmap(kind_texture_pixels(5, 1)).write(str(folder / "grey.png"))
+    xml = f"""<scene version="3.0.0">
+  <integrator type="path"><integer name="max_depth" value="-1"/></integrator>
+  <sensor type="perspective">
+    <float name="fov" value="55"/>
+    <transform name="to_world"><lookat origin="0.3, 1.3, 3.0" target="0, 0.5, 0" up="0, 1, 0"/></transform>
+    <sampler type="independent"><integer name="sample_count" value="64"/></sampler>
+    <film type="hdrfilm"><integer name="width" value="{KIND_WIDTH}"/><integer name="height" value="{KIND_HEIGHT}"/>
+      <rfilter type="box"/></film>
+  </sensor>
+  {bsdf}
+  <emitter type="constant"><rgb name="radiance" value="0.3, 0.35, 0.4"/></emitter>
+  <shape type="rectangle" id="floor">
+    <transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.45, 0.4"/></bsdf>
+  </shape>
+  <shape type="rectangle" id="back_wall">
+    <transform name="to_world"><scale x="2" y="1.5"/><translate y="1.5" z="-2"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.3, 0.5, 0.4"/></bsdf>
+  </shape>
+  <shape type="rectangle" id="lamp">
+    <transform name="to_world"><rotate x="1" angle="90"/><scale value="0.5"/><translate x="0.2" y="2.4"/></transform>
+    <emitter type="area"><rgb name="radiance" value="12, 11, 10"/></emitter>
+  </shape>
+  <shape type="cube" id="block">
+    <transform name="to_world"><scale value="0.35"/><rotate y="1" angle="30"/><translate x="-0.6" y="0.35"/></transform>
+    <ref id="under_test"/>
+  </shape>
+  <shape type="rectangle" id="panel">
+    <transform name="to_world"><scale x="0.45" y="0.55"/><rotate y="1" angle="-25"/>
+      <translate x="0.7" y="0.6" z="-0.4"/></transform>
+    <ref id="under_test"/>
+  </shape>
+  <shape type="rectangle" id="panel_away">
+    <transform name="to_world"><scale x="0.35" y="0.3"/><rotate y="1" angle="200"/>
+      <translate x="-0.1" y="1.4" z="-1.2"/></transform>
+    <ref id="under_test"/>
+  </shape>
+</scene>
+"""
+    path = folder / name
+    path.write_text(xml)
+    return path

@@ -1,8 +1,9 @@
 """``SceneRecord`` -> Mitsuba scene (in memory, no files).
 
 Every shape becomes an ``mi.Mesh`` (with the record's shading normals and UVs when it has
-them) and a BSDF from its ``Material`` (``material_bsdf_dict``), or a two-sided diffuse of
-its reflectance when it has none. Shapes with emission > 0 (after the per-shape scale)
+them) and a BSDF: the source's own when the shape carries one (``source_bsdf``, Mitsuba XML
+sources: ``svlight.mitsuba.source_bsdf``), else from its ``Material`` (``material_bsdf_dict``),
+else a two-sided diffuse of its reflectance. Shapes with emission > 0 (after the per-shape scale)
 also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on the side
 of the shading normal, which is the face normal (counter-clockwise winding seen from the
 lit side) unless the mesh has vertex normals. A shape with ``emitter_two_sided`` gets a
@@ -30,6 +31,7 @@ import numpy as np
 
 from svlight.mitsuba.envmap import environment_emitter_dict
 from svlight.mitsuba.portal_emitter import with_window_portals
+from svlight.mitsuba.source_bsdf import source_bsdf_dict
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture
 
 _SHAPE_PREFIX = "shape_"
@@ -63,6 +65,7 @@ class TextureCache:
     def __init__(self, textures: dict[str, Texture]):
         self.textures = textures
         self._built: dict[tuple[str, tuple[float, float, float]], Any] = {}
+        self.source_cache: dict[str, Any] = {}  # textures of source BSDFs (svlight.mitsuba.source_bsdf)
 
     def get(self, key: str, tint: tuple[float, float, float]) -> Any:
         tint = tuple(float(c) for c in tint)
@@ -131,6 +134,9 @@ def material_bsdf_dict(material: Material, textures: TextureCache | None = None)
 
 
 def _shape_bsdf(shape: Shape, textures: TextureCache | None) -> dict[str, Any]:
+    if shape.source_bsdf is not None:  # the source's own BSDF, built as the source describes it
+        return source_bsdf_dict(shape.source_bsdf, textures.textures if textures else {},
+                                textures.source_cache if textures else None)
     if shape.material is None:
         return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _rgb(shape.reflectance)}}
     return material_bsdf_dict(shape.material, textures)

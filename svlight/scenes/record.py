@@ -151,6 +151,10 @@ class Shape:
     uvs: np.ndarray | None = None  # float32 [V, 2] texture coordinates (u right, v up)
     material: Material | None = None  # None = two-sided diffuse of `reflectance`
     emitter_two_sided: bool = False  # emits from both sides (else the side the winding / normal says)
+    # The source's own BSDF as a Mitsuba plugin description (Mitsuba XML sources): what the
+    # renderer builds when present; ``material`` then serves svlight's own needs only (albedo
+    # targets, labels, glass detection). See svlight.scenes.mitsuba_xml.plugin_description.
+    source_bsdf: dict[str, Any] | None = None
 
     @property
     def is_emitter(self) -> bool:
@@ -240,6 +244,7 @@ class SceneRecord:
                     [np.asarray(a, np.float32).reshape(-1, width) for a in per_shape if a is not None]
                 ).astype(np.float32)
         used = {s.material.base_color_texture for s in self.shapes if s.material is not None} - {None}
+        used |= {k for s in self.shapes if s.source_bsdf is not None for k in _description_textures(s.source_bsdf)}
         missing = used - set(self.textures)
         if missing:
             raise ValueError(f"materials reference textures not in the record: {', '.join(sorted(missing))}")
@@ -290,6 +295,7 @@ class SceneRecord:
                     uvs=per_vertex["uvs"][i],
                     material=Material.from_dict(mat) if mat is not None else None,
                     emitter_two_sided=bool(meta.get("emitter_two_sided", False)),
+                    source_bsdf=meta.get("source_bsdf"),
                 )
             )
         textures = {}
@@ -321,7 +327,20 @@ def _shape_attrs(s: Shape) -> dict[str, Any]:
         d["material"] = s.material.to_dict()
     if s.emitter_two_sided:
         d["emitter_two_sided"] = True
+    if s.source_bsdf is not None:  # only where a source has one: other records serialize as before
+        d["source_bsdf"] = s.source_bsdf
     return d
+
+
+def _description_textures(plugin: dict[str, Any]) -> set[str]:
+    """Texture keys a source BSDF description references (bitmaps hold ``"texture": key``)."""
+    keys: set[str] = set()
+    for value in plugin.values():
+        if isinstance(value, dict):
+            if value.get("type") == "bitmap" and isinstance(value.get("texture"), str):
+                keys.add(value["texture"])
+            keys |= _description_textures(value)
+    return keys
 
 
 def _split_optional(arrays: dict[str, np.ndarray], name: str, vcount: np.ndarray) -> list[np.ndarray | None]:

@@ -37,6 +37,7 @@ from svlight.scenes.labels import infer_label
 from svlight.scenes.mitsuba_xml.geometry import mesh_of
 from svlight.scenes.mitsuba_xml.bsdf_translation import MaterialInfo, material_of
 from svlight.scenes.mitsuba_xml.overrides import Overrides, override_path, read_overrides
+from svlight.scenes.mitsuba_xml.plugin_description import Description, Refused, describe_bsdf, uses_uvs
 from svlight.scenes.mitsuba_xml.tree import (AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths,
                                              replace_unknown_bsdfs)
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
@@ -46,7 +47,7 @@ __all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT",
 
 LOAD_VARIANT = "scalar_rgb"
 # The XML loader's version, for content digests of XML houses: bump it when one file ingests differently.
-LOADER_VERSION = 2
+LOADER_VERSION = 3  # 3: shapes carry the file's own BSDF (source_bsdf); envmaps load as Mitsuba loads them
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
     "EnvironmentMapEmitter": "envmap",
@@ -104,7 +105,7 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
             scene = mi.load_string(tree.text(), optimize=False)
         except Exception as exc:  # Mitsuba raises RuntimeError with its parser's message
             raise scene_error(where, f"Mitsuba could not load it: {exc}") from None
-        shapes, textures, notes = _shapes(mi, scene, tree, over, rot)
+        shapes, textures, notes, material_notes, replaced = _shapes(mi, scene, tree, over, rot)
         environment = _environment(mi, scene, tree, rot)
         viewpoints = _viewpoints(mi, scene, rot, over.unit)
     meta: dict[str, Any] = {"xml": where, "up": up, "unit": over.unit, "variant": LOAD_VARIANT,
@@ -117,6 +118,10 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
         meta["upgraded"] = tree.upgraded
     if notes:
         meta["approximated"] = notes
+    if material_notes:
+        meta["material_notes"] = material_notes
+    if replaced:
+        meta["replaced_bsdfs"] = replaced
     record = SceneRecord(
         house_id=house_id or xml_house_id(path),
         source="mitsuba_xml",
@@ -150,14 +155,19 @@ def _load_variant(mi) -> Iterator[None]:
             mi.set_variant(previous)
 
 
-def _shapes(mi, scene, tree: SceneTree, over: Overrides,
-            rot: np.ndarray) -> tuple[list[Shape], list[Texture], list[dict[str, str]]]:
+def _shapes(mi, scene, tree: SceneTree, over: Overrides, rot: np.ndarray
+            ) -> tuple[list[Shape], list[Texture], list[dict[str, str]], list[dict[str, str]], list[dict[str, str]]]:
+    """Shapes, textures, notes on what renders approximate, on what svlight's own ``Material`` of a kept
+    source BSDF leaves out (albedo targets, labels), and the BSDFs svlight's translation replaces."""
     where = str(tree.path)
     shapes: list[Shape] = []
     textures: list[Texture] = []
     notes: list[dict[str, str]] = []
+    material_notes: list[dict[str, str]] = []
+    replaced: list[dict[str, str]] = []
     used: set[str] = set()
     materials: dict[int, MaterialInfo] = {}
+    described: dict[int, Description | Refused] = {}
     for i, s in enumerate(scene.shapes()):
         kind = s.class_name()
         element = tree.shapes.get(s.id())
@@ -172,11 +182,30 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
             info = material_of(mi, s.bsdf(), bsdf_el, tree)
             if shared is not None:
                 materials[shared] = info
+        source = described.get(shared) if shared is not None else None
+        if source is None:
+            try:
+                source = describe_bsdf(mi, bsdf_el, tree, info.to_uv)
+            except Refused as exc:
+                source = exc
+            if shared is not None:
+                described[shared] = source
         uvs = _record_uvs(mesh.uvs, info)
         if info.texture is not None and uvs is None:
             info = MaterialInfo(_untextured(info), None, None,
                                 [*info.notes, "textured shape without UVs: its texture's mean colour is used"])
-        notes += [{"shape": name, "note": n} for n in info.notes]
+        if not isinstance(source, Refused) and uvs is None and uses_uvs(source.plugin):
+            # A tessellated sphere has no UVs where Mitsuba's has its own: the lookup would differ.
+            source = Refused("a textured BSDF on a shape without UVs")
+        if isinstance(source, Refused):  # svlight's translation renders it: say so and what it dropped
+            replaced.append({"shape": name, "bsdf": _bsdf_label(bsdf_el), "reason": str(source),
+                             "replacement": info.material.kind})
+            notes += [{"shape": name, "note": n} for n in info.notes]
+        else:
+            material_notes += [{"shape": name, "note": n} for n in info.notes]
+            for t in source.textures:
+                if all(t.key != x.key for x in textures):
+                    textures.append(t)
         material = info.material
         if info.texture is not None:
             if all(t.key != info.texture.key for t in textures):
@@ -195,6 +224,7 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
             normals=None if mesh.normals is None else (mesh.normals @ rot.T).astype(np.float32),
             uvs=uvs,
             material=material,
+            source_bsdf=None if isinstance(source, Refused) else source.plugin,
         ))
     for e in scene.emitters():
         if not e.is_environment() and e.class_name() != "AreaLight":
@@ -202,7 +232,13 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
                 where, f"emitter '{e.id() or e.class_name()}' ({e.class_name()}) is not an area light or environment: "
                 "it cannot be represented (use an area emitter on a shape)"
             )
-    return shapes, textures, notes
+    return shapes, textures, notes, material_notes, replaced
+
+
+def _bsdf_label(bsdf_el) -> str:
+    if bsdf_el is None:
+        return "(default)"
+    return f"{bsdf_el.get('type', '')}" + (f" '{bsdf_el.get('id')}'" if bsdf_el.get("id") else "")
 
 
 def _shape_name(mitsuba_id: str, element, kind: str, index: int, used: set[str]) -> str:
