@@ -10,7 +10,7 @@ scatter), the per-pixel relative RMSE of svlight vs Mitsuba and of Mitsuba vs Mi
 noise) as medians over ``--repeats``, their ratio (about 1 when the record renders as the
 file does), and what ingest approximated.
 
-    python benchmarks/xml_fidelity.py SCENE.xml [...] [--width 64] [--spp 64] [--repeats 3]
+    python benchmarks/xml_fidelity.py SCENE.xml [...] [--width 64] [--spp 64] [--repeats 3] [--height H]
         [--allow-outside]   # for scenes whose meshes live beside their folder (<path value="../..">)
 """
 
@@ -53,17 +53,18 @@ def film_aspect(path: Path, allow_outside: bool) -> float:
     return size.get("height", 576) / size.get("width", 768)  # Mitsuba's hdrfilm defaults
 
 
-def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool) -> dict[str, float | str]:
+def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool,
+             height: int | None = None) -> dict[str, float | str]:
     record = load_xml_house(str(path), allow_outside=allow_outside)
     if not record.viewpoints:
         return {"scene": str(path), "error": "no perspective camera"}
-    height = max(8, round(width * film_aspect(path, allow_outside)))
+    height = height or max(8, round(width * film_aspect(path, allow_outside)))
     vp = record.viewpoints[0]
     pose = {"origin": list(vp.origin), "target": list(vp.target), "up": list(vp.up), "fov_deg": vp.fov_deg}
     if record.meta.get("up") == "z" or record.meta.get("unit", 1.0) != 1.0:
         return {"scene": str(path), "error": "override turns or scales the scene: compare before overrides"}
     ref = reference_scene(path, width, height, allow_outside)
-    ours_means, ref_means, errors, noises = [], [], [], []
+    ours_means, ref_means, errors, noises, medians, seed_medians = [], [], [], [], [], []
     for k in range(repeats):
         a = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 1), np.float64)[..., :3]
         b = np.asarray(mi.render(ref, spp=spp, seed=2 * k + 2), np.float64)[..., :3]
@@ -74,11 +75,30 @@ def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool
         ref_means += [a.mean(), b.mean()]
         errors.append(np.sqrt(np.mean((ours - a) ** 2)) / mean)
         noises.append(np.sqrt(np.mean((b - a) ** 2)) / mean)
+        medians.append(median_pixel_ratio(ours, a, b))
+        seed_medians.append(median_pixel_ratio(b, a, b))
     error, noise = float(np.median(errors)), float(np.median(noises))
     notes = sorted({n["note"].split(":")[0] for n in record.meta.get("approximated", [])})
-    return {"scene": str(path), "shapes": len(record.shapes), "textures": len(record.textures),
-            "mean_ratio": float(np.mean(ours_means) / np.mean(ref_means)), "rel_rmse": error, "noise": noise,
-            "error_over_noise": error / noise if noise > 0 else float("nan"), "approximated": "; ".join(notes)}
+    replaced = sorted({f"{r['bsdf']} ({r['reason']})" for r in record.meta.get("replaced_bsdfs", [])})
+    kept = sum(s.source_bsdf is not None for s in record.shapes)
+    return {"scene": str(path), "size": f"{width}x{height}", "spp": spp, "shapes": len(record.shapes),
+            "textures": len(record.textures), "source_bsdfs_kept": f"{kept}/{len(record.shapes)}",
+            "mean_ratio": float(np.mean(ours_means) / np.mean(ref_means)),
+            "median_pixel_ratio": float(np.median(medians)), "seed_median_pixel_ratio": float(np.median(seed_medians)),
+            "rel_rmse": error, "noise": noise,
+            "error_over_noise": error / noise if noise > 0 else float("nan"),
+            "replaced": "; ".join(replaced) or "none", "approximated": "; ".join(notes) or "none"}
+
+
+def median_pixel_ratio(ours: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Median over pixels of ours / reference luminance, where the reference varies with the seed.
+
+    Pixels two reference seeds give exactly alike (sky or lamp seen directly, black) say nothing
+    of the materials; a window-dominated mean hides interior surfaces, this figure does not.
+    """
+    lum_o, lum_a = ours.mean(axis=-1), a.mean(axis=-1)
+    keep = (lum_a > 0) & np.any(a != b, axis=-1)
+    return float(np.median(lum_o[keep] / lum_a[keep])) if keep.any() else float("nan")
 
 
 def main() -> None:
@@ -87,12 +107,13 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=64)
     parser.add_argument("--spp", type=int, default=64)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--height", type=int, default=None, help="default: the film's aspect")
     parser.add_argument("--allow-outside", action="store_true")
     args = parser.parse_args()
     activate(choose_variant("auto"))
     for path in args.scenes:
         try:
-            row = fidelity(path, args.width, args.spp, args.repeats, args.allow_outside)
+            row = fidelity(path, args.width, args.spp, args.repeats, args.allow_outside, args.height)
         except Exception as exc:  # one scene's failure is reported, the others still run
             row = {"scene": str(path), "error": " ".join(str(exc).split())}
         print("  ".join(f"{k}={v:.4f}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()), flush=True)

@@ -15,6 +15,18 @@ from svlight.scenes.meshfile.labelling import shape_label
     ("potted_plant", "furniture"), ("Curtains", "furniture"), ("tv_stand", "furniture"),
     ("Door_Frame", "door"), ("skirting_board", "wall"), ("Mesh_0012", None), ("shortBox", None),
     ("bedroom_misc", None),  # "bed" is too short to be found inside "bedroom"
+    # What authors of public Mitsuba scenes write (shape ids are Mesh000..., so BSDF ids decide)
+    ("Paneling", "wall"), ("Walls", "wall"), ("WallPaint", "wall"), ("MattePaint", "wall"), ("WhitePaint2", "wall"),
+    ("FloorTiles", "floor"), ("WoodStairs", "floor"), ("Ceiling", "ceiling"), ("Window", "window"),
+    ("Curtain", "furniture"), ("Sofa", "furniture"), ("Lamp", "light"), ("Lampshade", "light"),
+    ("Emission", "light"), ("Painting1", "furniture"), ("Leaves", "furniture"), ("Branches", "furniture"),
+    # ... in other languages
+    ("Wand_01", "wall"), ("boden", "floor"), ("Decke", "ceiling"), ("Fenster", "window"), ("porte", "door"),
+    ("mur_salon", "wall"), ("plafond", "ceiling"), ("ventana", "window"), ("suelo", "floor"), ("Lampe", "light"),
+    ("pavimento", "floor"), ("soffitto", "ceiling"), ("finestra", "window"), ("tavolo", "furniture"),
+    ("vloer", "floor"), ("deur", "door"),
+    # Material names, not objects: left to the caller ("other"); glass is panes, bottles and balustrades alike
+    ("Glass", None), ("Brass", None), ("BrushedStainlessSteel", None), ("Wood", None), ("Chrome", None),
 ])
 def test_infer_label(name: str, label: str | None) -> None:
     assert infer_label(name) == label

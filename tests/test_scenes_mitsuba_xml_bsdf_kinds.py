@@ -19,9 +19,10 @@ import pytest
 mi = pytest.importorskip("mitsuba")
 
 from render_scenes import use_render_variant  # noqa: E402
-from xml_scenes import KIND_HEIGHT, KIND_WIDTH, write_kind_scene  # noqa: E402
+from xml_scenes import KIND_HEIGHT, KIND_WIDTH, sky_pixels, write_kind_scene  # noqa: E402
 
 from svlight.mitsuba.camera_render import render_camera  # noqa: E402
+from svlight.mitsuba.envmap import environment_emitter_dict  # noqa: E402
 from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
 from svlight.scenes.mitsuba_xml import load_xml_house  # noqa: E402
 from svlight.scenes.mitsuba_xml.plugin_description import DESCRIBED_BSDFS, plugin_types  # noqa: E402
@@ -172,3 +173,16 @@ def test_a_plugin_without_fixture_is_replaced_and_listed(tmp_path: Path) -> None
     shapes = {s.name: s for s in record.shapes}
     assert shapes["block"].source_bsdf is None and shapes["floor"].source_bsdf == {
         "type": "diffuse", "reflectance": {"type": "rgb", "value": [0.5, 0.45, 0.4]}}
+
+
+def test_envmap_with_its_own_to_world_and_scale_renders_as_mitsuba(tmp_path: Path) -> None:
+    sky = ('<emitter type="envmap"><string name="filename" value="sky.exr"/><float name="scale" value="1.5"/>'
+           '<transform name="to_world"><rotate y="1" angle="70"/><rotate x="1" angle="10"/></transform></emitter>')
+    path = write_kind_scene(tmp_path, KINDS["roughplastic"], sky=sky)
+    record = load_xml_house(str(path))
+    assert record.environment["rows"] == "mitsuba" and record.environment["scale"] == 1.5
+    f = _figures(*_renders(path, record))
+    assert _within(f), f
+    # The file's pixels as they are (Mitsuba's pole-pinned rows), not re-gridded as svlight's own panoramas.
+    emitter = environment_emitter_dict(record.environment)
+    np.testing.assert_array_equal(np.asarray(emitter["bitmap"]), sky_pixels())

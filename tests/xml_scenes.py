@@ -171,7 +171,18 @@ def kind_texture_pixels(seed: int = 3, channels: int = 3) -> np.ndarray:
     return np.clip(px, 0, 255).astype(np.uint8)
 
 
-def write_kind_scene(folder: Path, bsdf: str, name: str = "kind.xml") -> Path:
+SKY = '<emitter type="constant"><rgb name="radiance" value="0.3, 0.35, 0.4"/></emitter>'
+
+
+def sky_pixels() -> np.ndarray:
+    """A 32x64 float sky: a bright spot high on one side over a blue gradient (rotations show)."""
+    rows, cols = np.meshgrid(np.arange(32), np.arange(64), indexing="ij")
+    px = np.stack([0.2 + 0.01 * rows, 0.3 + 0.005 * rows, 0.6 - 0.01 * rows], -1)
+    px[(np.abs(rows - 8) < 3) & (np.abs(cols - 40) < 4)] = (40.0, 36.0, 30.0)
+    return px.astype(np.float32)
+
+
+def write_kind_scene(folder: Path, bsdf: str, name: str = "kind.xml", sky: str = SKY) -> Path:
     """A floor, a back wall, an area light and a constant sky; a cube, a panel facing the camera and a
     panel facing away (its back seen) carry ``bsdf`` (an XML ``<bsdf>`` element, id "under_test").
 
@@ -183,6 +194,7 @@ def write_kind_scene(folder: Path, bsdf: str, name: str = "kind.xml") -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     mi.Bitmap(kind_texture_pixels()).write(str(folder / "colour.png"))
     mi.Bitmap(kind_texture_pixels(5, 1)).write(str(folder / "grey.png"))
+    mi.Bitmap(sky_pixels()).write(str(folder / "sky.exr"))
     xml = f"""<scene version="3.0.0">
   <integrator type="path"><integer name="max_depth" value="-1"/></integrator>
   <sensor type="perspective">
@@ -193,7 +205,7 @@ def write_kind_scene(folder: Path, bsdf: str, name: str = "kind.xml") -> Path:
       <rfilter type="box"/></film>
   </sensor>
   {bsdf}
-  <emitter type="constant"><rgb name="radiance" value="0.3, 0.35, 0.4"/></emitter>
+  {sky}
   <shape type="rectangle" id="floor">
     <transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/></transform>
     <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.45, 0.4"/></bsdf>

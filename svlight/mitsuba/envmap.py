@@ -66,7 +66,9 @@ def environment_emitter_dict(environment: dict[str, Any]) -> dict[str, Any]:
     """Mitsuba emitter dict for an environment spec.
 
     Specs: ``{"type": "latlong", "data": [H, W, 3] float, "rotation_deg": 0.0, "scale": 1.0}``;
-    ``{"type": "envmap", "filename": EXR/HDR path, "scale", "to_world": 4x4}`` and
+    ``{"type": "envmap", "filename": EXR/HDR path, "scale", "to_world": 4x4}`` (``"rows": "mitsuba"``:
+    the file's rows are Mitsuba's pole-pinned ones, as a Mitsuba XML source's envmap is authored; else it
+    is a pixel-centred latlong, re-gridded by ``mitsuba_rows``) and
     ``{"type": "constant", "radiance": (r, g, b)}`` as ingested from Mitsuba XML sources.
     """
     kind = environment.get("type")
@@ -76,6 +78,9 @@ def environment_emitter_dict(environment: dict[str, Any]) -> dict[str, Any]:
         return _latlong_emitter(environment["data"], environment.get("scale", 1.0), _to_world(environment))
     if kind == "envmap" and environment.get("filename"):
         data = read_hdr(environment["filename"])
+        if environment.get("rows") == "mitsuba":  # a source's own file, read as Mitsuba's envmap reads it
+            return {"type": "envmap", "bitmap": mi.Bitmap(np.ascontiguousarray(data)),
+                    "scale": float(environment.get("scale", 1.0)), "to_world": _to_world(environment)}
         return _latlong_emitter(data, environment.get("scale", 1.0), _to_world(environment))
     raise ValueError(
         f"unsupported environment {kind!r}: expected 'latlong' (data), 'envmap' (filename) or 'constant' (radiance)"

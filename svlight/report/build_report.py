@@ -495,6 +495,9 @@ def write_report(root: str, out_dir: str, max_images: int = 8, seed: int = 0) ->
     from svlight.report.house_stats import build_stats, source_sections  # house statistics (docs/scenes.md)
 
     sections += source_sections(build_stats(store), out_dir, prefix="houses_")
+    from svlight.report.source_labels import source_label_sections  # file-based houses: names -> labels
+
+    sections += source_label_sections(store)
     snap = snapshot(store) or {}
     name = snap.get("config", {}).get("build", {}).get("name", "build")
     subtitle = (f"root {store.url} · svlight {snap.get('svlight_version', '?')} · "

@@ -16,17 +16,25 @@ import re
 _VOCABULARY: dict[str, str] = {
     **dict.fromkeys(
         ("wall", "walls", "baseboard", "skirting", "column", "columns", "pillar", "pillars", "arch", "arches",
-         "beam", "beams", "brick", "bricks", "plaster", "wallpaper"),
+         "beam", "beams", "brick", "bricks", "plaster", "wallpaper", "paneling", "panelling", "paint",
+         "drywall", "facade",
+         # German, French, Spanish / Portuguese, Italian, Dutch
+         "wand", "waende", "mur", "murs", "pared", "paredes", "parede", "parete", "pareti", "muro", "muur"),
         "wall",
     ),
     **dict.fromkeys(("floor", "floors", "flooring", "ground", "parquet", "laminate", "carpet", "stairs", "stair",
-                     "step", "steps"), "floor"),
-    **dict.fromkeys(("ceiling", "ceil", "roof"), "ceiling"),
-    **dict.fromkeys(("window", "windows", "windowpane", "pane", "glazing", "skylight"), "window"),
-    **dict.fromkeys(("door", "doors", "doorframe", "doorway"), "door"),
+                     "step", "steps", "staircase", "boden", "fussboden", "sol", "suelo", "piso", "chao",
+                     "pavimento", "vloer"), "floor"),
+    **dict.fromkeys(("ceiling", "ceil", "roof", "decke", "plafond", "techo", "teto", "soffitto"), "ceiling"),
+    # Not "glass": in public scenes it names bottles and balustrades as often as panes (docs/scenes.md).
+    **dict.fromkeys(("window", "windows", "windowpane", "pane", "glazing", "skylight", "fenster", "fenetre",
+                     "ventana", "janela", "finestra", "raam"), "window"),
+    **dict.fromkeys(("door", "doors", "doorframe", "doorway", "tuer", "porte", "puerta", "porta", "deur"),
+                    "door"),
     **dict.fromkeys(
         ("light", "lights", "lamp", "lamps", "emitter", "bulb", "lightbulb", "luminaire", "chandelier", "sconce",
-         "lantern", "spotlight", "downlight"),
+         "lantern", "spotlight", "downlight", "lampshade", "emission", "emissive", "lampe", "lampara",
+         "lampada", "leuchte"),
         "light",
     ),
     **dict.fromkeys(
@@ -42,7 +50,11 @@ _VOCABULARY: dict[str, str] = {
             "plant", "plants", "vase", "pot", "rug", "curtain", "curtains", "blind", "blinds", "painting",
             "picture", "frame", "poster", "mirror", "book", "books", "pillow", "cushion", "blanket", "clock",
             "sculpture", "statue", "candle", "bowl", "cup", "plate", "bottle", "basket", "towel", "flower",
-            "flowers", "leaf", "leaves", "decor", "decoration", "ornament", "kettle",
+            "flowers", "leaf", "leaves", "decor", "decoration", "ornament", "kettle", "branch", "branches",
+            "balustrade", "railing", "banister", "handrail",
+            # German, French, Spanish, Italian, Dutch
+            "tisch", "stuhl", "schrank", "regal", "bett", "chaise", "canape", "armoire", "mesa", "silla",
+            "cama", "armario", "tavolo", "sedia", "divano", "letto", "tafel", "stoel", "kast",
         ),
         "furniture",
     ),

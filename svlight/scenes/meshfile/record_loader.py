@@ -17,8 +17,9 @@ from svlight.scenes.meshfile.sidecar import READ_FORMATS, Sidecar, check_inside,
 from svlight.scenes.record import Room, SceneRecord, Shape, Texture, Viewpoint
 from svlight.scenes.validate import scene_error
 
-# Bump when the same files give another record (2: own OBJ parser, materials, textures, UVs, normals).
-LOADER_VERSION = 2
+# Bump when the same files give another record (2: own OBJ parser, materials, textures, UVs, normals;
+# 3: labels from more of the names authors write, svlight.scenes.labels).
+LOADER_VERSION = 3
 
 
 def load_mesh_house(sidecar_path: str | Path, allow_outside: bool = False) -> SceneRecord:

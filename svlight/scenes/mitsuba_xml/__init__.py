@@ -6,11 +6,17 @@ by Mitsuba itself and flattened:
 
 - shapes -> meshes with their shading normals and UVs, wound to face where Mitsuba shades
   and emits (``geometry``);
-- BSDFs -> ``Material``s, bitmap textures -> ``Texture``s by content hash (``materials``);
+- BSDFs -> the file's own BSDF as a Mitsuba plugin description, ``Shape.source_bsdf``, which
+  the renderer builds as it is (``plugin_description``: only plugins with a fixture test;
+  the others are rendered from svlight's translation and listed in ``meta["replaced_bsdfs"]``),
+  plus svlight's own ``Material`` of it for albedo targets, labels and glass detection
+  (``bsdf_translation``; what it leaves out: ``meta["material_notes"]``); bitmap textures ->
+  ``Texture``s by content hash;
 - ``area`` emitters -> the shape's emission (one-sided, as in Mitsuba);
 - an environment emitter (envmap, constant, sunsky...) -> ``record.environment``:
   ``{"type", "params": its scalar Mitsuba parameters, "to_world": 4x4 in the world frame}``
-  plus ``"radiance"`` (constant) or ``"scale"`` and ``"filename"`` (envmap); point, spot,
+  plus ``"radiance"`` (constant) or ``"scale"``, ``"filename"`` and ``"rows": "mitsuba"`` (envmap,
+  rendered from the file as Mitsuba reads it); point, spot,
   directional and projector lights are refused;
 - perspective sensors -> ``record.viewpoints`` (``fov_deg`` horizontal);
 - labels from the shape id, then its BSDF id, then its mesh file's stem
@@ -344,6 +350,7 @@ def _environment(mi, scene, tree: SceneTree, rot: np.ndarray) -> dict[str, Any] 
         env["radiance"] = [float(c) for c in (np.repeat(v, 3) if v.size == 1 else v[:3])]
     if env["type"] == "envmap":
         env["scale"] = float(env["params"].get("scale", 1.0))
+        env["rows"] = "mitsuba"  # the author's file renders as Mitsuba reads it, not re-gridded
         for el in tree.root.iter("emitter"):
             if el.get("type") == "envmap":
                 for s in el.iter("string"):
