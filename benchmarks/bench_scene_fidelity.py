@@ -9,10 +9,12 @@ for every light, small images) in ``--work``, then measured:
 
 - ingest: ok, or the failed unit's one-line reason;
 - xml camera (XML scenes with a sensor): the ingested record rendered by svlight from the file's
-  own camera before any rescaling, against ``mi.load_file`` of the same file rendered from that
-  camera at the same size and spp with a box pixel filter (svlight's; the file's own filter would
-  blur the reference): ratio of mean radiance, per-pixel relative RMSE, and the same RMSE between
-  two Mitsuba renders of different seeds (the noise floor);
+  own camera before any rescaling (with the file's own environment), against ``mi.load_file`` of
+  the same file rendered from that camera at the same size and spp with a box pixel filter
+  (svlight's; the file's own filter would blur the reference): ratio of mean radiance, median
+  pixel ratio (``xml_fidelity.median_pixel_ratio``; a mean is dominated by windows), per-pixel
+  relative RMSE, and the same RMSE and median between two Mitsuba renders of different seeds
+  (the noise floor), how many shapes render the file's own BSDF and how many were replaced;
 - albedo: for each planar textured shape, the camera albedo AOV's mean over it (seen head-on,
   everything else removed) over the texture's mean sampled uniformly over its area x base colour;
 - emitters: how many emit into open space (a ray from the emitting side travels >= 5 cm; for
@@ -41,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from xml_fidelity import median_pixel_ratio  # benchmarks/ is the script's folder: first on sys.path
 
 MIDDLE_GREY = 0.18
 INSIDE_MIN = 0.7  # cameras
@@ -109,7 +112,7 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     params = {k: v for k, v in wanted.items() if k in declared}  # else the file's own film size
 
     loaded = mi.load_file(str(scene), optimize=False, **params)
-    sensor = _box_filtered(mi, loaded.sensors()[0])
+    sensor = _box_filtered(mi, loaded.sensors()[0], args.xml_width)
 
     def reference(seed: int) -> np.ndarray:
         return np.asarray(mi.render(loaded, sensor=sensor, spp=args.xml_spp, seed=seed), np.float64)[..., :3]
@@ -117,14 +120,19 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     ref_a, ref_b = reference(1), reference(2)
     h, w = ref_a.shape[:2]
     pose = {"origin": list(vp.origin), "target": list(vp.target), "up": list(vp.up), "fov_deg": vp.fov_deg}
-    ours = render_camera(record, pose, width=w, height=h, spp=args.xml_spp, seed=3, aov_spp=1)["rgb"]
+    ours = render_camera(record, pose, width=w, height=h, spp=args.xml_spp, seed=3, aov_spp=1,
+                         environment=record.environment)["rgb"]
     ours = np.asarray(ours, np.float64)
     mean = ref_a.mean()
-    return {"mean_ratio": float(ours.mean() / mean), "rel_rmse": float(np.sqrt(np.mean((ours - ref_a) ** 2)) / mean),
-            "noise_rel_rmse": float(np.sqrt(np.mean((ref_b - ref_a) ** 2)) / mean), "size": f"{w}x{h}"}
+    return {"mean_ratio": float(ours.mean() / mean), "median_pixel_ratio": median_pixel_ratio(ours, ref_a, ref_b),
+            "seed_median_pixel_ratio": median_pixel_ratio(ref_b, ref_a, ref_b),
+            "rel_rmse": float(np.sqrt(np.mean((ours - ref_a) ** 2)) / mean),
+            "noise_rel_rmse": float(np.sqrt(np.mean((ref_b - ref_a) ** 2)) / mean), "size": f"{w}x{h}",
+            "source_bsdfs_kept": sum(s.source_bsdf is not None for s in record.shapes),
+            "replaced_bsdfs": len(record.meta.get("replaced_bsdfs", []))}
 
 
-def _box_filtered(mi, sensor):
+def _box_filtered(mi, sensor, width: int | None = None):
     """The file's camera (pose, field of view, film size) with a box pixel filter, as svlight renders.
 
     A file's own reconstruction filter (cbox: gaussian) spreads each sample over neighbouring
@@ -133,6 +141,8 @@ def _box_filtered(mi, sensor):
     """
     params = mi.traverse(sensor)
     w, h = (int(x) for x in sensor.film().size())
+    if width:  # the file's film at another size, same aspect (a 1280x720 film is minutes per render on a CPU)
+        w, h = int(width), max(8, round(int(width) * h / w))
     to_world = np.array(params["to_world"].matrix, np.float64).reshape(4, 4)
     return mi.load_dict({
         "type": "perspective", "fov_axis": "x", "fov": float(np.ravel(params["x_fov"])[0]),
@@ -312,6 +322,8 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=64, help="camera image width (4:3)")
     parser.add_argument("--spp", type=int, default=64)
     parser.add_argument("--xml-spp", type=int, default=256, help="spp of the XML-camera comparison renders")
+    parser.add_argument("--xml-width", type=int, default=None,
+                        help="width of the XML-camera comparison (default: the file's film, or --width via $res)")
     parser.add_argument("--per-room", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0, help="build.seed: other views, other panoramas, other pilot")
     parser.add_argument("--source-sky", choices=("replace", "keep"), default="replace",
