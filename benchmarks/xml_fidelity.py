@@ -12,6 +12,7 @@ file does), and what ingest approximated.
 
     python benchmarks/xml_fidelity.py SCENE.xml [...] [--width 64] [--spp 64] [--repeats 3] [--height H]
         [--allow-outside]   # for scenes whose meshes live beside their folder (<path value="../..">)
+        [--translated]      # svlight's own translation of every BSDF instead of the file's (the old renders)
 """
 
 from __future__ import annotations
@@ -54,8 +55,11 @@ def film_aspect(path: Path, allow_outside: bool) -> float:
 
 
 def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool,
-             height: int | None = None) -> dict[str, float | str]:
+             height: int | None = None, translated: bool = False) -> dict[str, float | str]:
     record = load_xml_house(str(path), allow_outside=allow_outside)
+    if translated:  # svlight's own Material of every BSDF, as rendered before source BSDFs were kept
+        for s in record.shapes:
+            s.source_bsdf = None
     if not record.viewpoints:
         return {"scene": str(path), "error": "no perspective camera"}
     height = height or max(8, round(width * film_aspect(path, allow_outside)))
@@ -81,7 +85,8 @@ def fidelity(path: Path, width: int, spp: int, repeats: int, allow_outside: bool
     notes = sorted({n["note"].split(":")[0] for n in record.meta.get("approximated", [])})
     replaced = sorted({f"{r['bsdf']} ({r['reason']})" for r in record.meta.get("replaced_bsdfs", [])})
     kept = sum(s.source_bsdf is not None for s in record.shapes)
-    return {"scene": str(path), "size": f"{width}x{height}", "spp": spp, "shapes": len(record.shapes),
+    return {"scene": str(path), "bsdfs": "translated" if translated else "source", "size": f"{width}x{height}",
+            "spp": spp, "shapes": len(record.shapes),
             "textures": len(record.textures), "source_bsdfs_kept": f"{kept}/{len(record.shapes)}",
             "mean_ratio": float(np.mean(ours_means) / np.mean(ref_means)),
             "median_pixel_ratio": float(np.median(medians)), "seed_median_pixel_ratio": float(np.median(seed_medians)),
@@ -108,12 +113,14 @@ def main() -> None:
     parser.add_argument("--spp", type=int, default=64)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--height", type=int, default=None, help="default: the film's aspect")
+    parser.add_argument("--translated", action="store_true",
+                        help="render svlight's translation of every BSDF instead of the file's own (the old way)")
     parser.add_argument("--allow-outside", action="store_true")
     args = parser.parse_args()
     activate(choose_variant("auto"))
     for path in args.scenes:
         try:
-            row = fidelity(path, args.width, args.spp, args.repeats, args.allow_outside, args.height)
+            row = fidelity(path, args.width, args.spp, args.repeats, args.allow_outside, args.height, args.translated)
         except Exception as exc:  # one scene's failure is reported, the others still run
             row = {"scene": str(path), "error": " ".join(str(exc).split())}
         print("  ".join(f"{k}={v:.4f}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()), flush=True)

@@ -172,7 +172,10 @@ def _texture(mi, el: ET.Element, tree: SceneTree, out: Description, inverse: np.
     if kind == "bitmap":
         data = np.asarray(params["data"])
         raw = bool(d.get("raw", False))
-        texture = Texture.from_pixels(data, srgb=not raw)
+        try:
+            texture = Texture.from_pixels(data, srgb=not raw)
+        except ValueError as exc:  # e.g. grey + alpha: two channels, which record textures do not hold
+            raise Refused(f"bitmap pixels of shape {data.shape}: {exc}") from None
         if all(t.key != texture.key for t in out.textures):
             out.textures.append(texture)
         d["texture"] = texture.key
