@@ -11,7 +11,9 @@ for every light, small images) in ``--work``, then measured:
 - xml camera (XML scenes with a sensor): the ingested record rendered by svlight from the file's
   own camera before any rescaling (with the file's own environment), against ``mi.load_file`` of
   the same file rendered from that camera at the same size and spp with a box pixel filter
-  (svlight's; the file's own filter would blur the reference): ratio of mean radiance, median
+  (svlight's; the file's own filter would blur the reference; a file Mitsuba 3 refuses as it is,
+  such as a 0.6-era film property, is loaded as svlight reads it, less its render settings:
+  ``xml_fidelity.reference_scene``): ratio of mean radiance, median
   pixel ratio (``xml_fidelity.median_pixel_ratio``; a mean is dominated by windows), per-pixel
   relative RMSE, and the same RMSE and median between two Mitsuba renders of different seeds
   (the noise floor), how many shapes render the file's own BSDF and how many were replaced;
@@ -43,7 +45,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from xml_fidelity import median_pixel_ratio  # benchmarks/ is the script's folder: first on sys.path
+from xml_fidelity import film_aspect, median_pixel_ratio, reference_scene  # benchmarks/ is the script's folder: first on sys.path
 
 MIDDLE_GREY = 0.18
 INSIDE_MIN = 0.7  # cameras
@@ -111,7 +113,13 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     declared = set(re.findall(r'<default\s+name="(\w+)"', scene.read_text(errors="replace")))
     params = {k: v for k, v in wanted.items() if k in declared}  # else the file's own film size
 
-    loaded = mi.load_file(str(scene), optimize=False, **params)
+    try:
+        loaded, source = mi.load_file(str(scene), optimize=False, **params), "load_file"
+    except RuntimeError as exc:  # e.g. a 0.6-era film property Mitsuba 3 refuses ("high_quality_edges")
+        # Mitsuba's own load of what svlight reads: the file less its render settings, 0.6 names upgraded.
+        fw = args.xml_width or args.width
+        fh = max(8, round(fw * film_aspect(scene, False)))
+        loaded, source = reference_scene(scene, fw, fh, allow_outside=False), f"reduced file ({str(exc)[:60]}...)"
     sensor = _box_filtered(mi, loaded.sensors()[0], args.xml_width)
 
     def reference(seed: int) -> np.ndarray:
@@ -128,6 +136,7 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
             "seed_median_pixel_ratio": median_pixel_ratio(ref_b, ref_a, ref_b),
             "rel_rmse": float(np.sqrt(np.mean((ours - ref_a) ** 2)) / mean),
             "noise_rel_rmse": float(np.sqrt(np.mean((ref_b - ref_a) ** 2)) / mean), "size": f"{w}x{h}",
+            "reference": source,
             "source_bsdfs_kept": sum(s.source_bsdf is not None for s in record.shapes),
             "replaced_bsdfs": len(record.meta.get("replaced_bsdfs", []))}
 
