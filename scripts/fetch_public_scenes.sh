@@ -12,7 +12,7 @@
 set -euo pipefail
 
 DEST=${1:-public_scenes}
-REPO=https://github.com/jgarciapueyo/mitsuba2-transient-scenes.git
+REPO=${SCENES_REPO:-https://github.com/jgarciapueyo/mitsuba2-transient-scenes.git}  # or a local mirror
 COMMIT=ab67c4caa9228aa9d4115aeb90c3d3bab0aaf7b5
 # living-room: 'The Grey & White Room' (Wig42): envmap through windows, roughplastic, conductors, a mirror, glass.
 # staircase: 'The Wooden Staircase' (Wig42): area lights, roughplastic, brass/gold/copper, a bumpmap, glass.
