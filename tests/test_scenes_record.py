@@ -117,3 +117,19 @@ def test_bad_inputs_are_refused_with_a_reason():
     rec = SceneRecord("h", "mesh", [Shape("a", "wall", v, f, material=Material(base_color_texture="abc"))])
     with pytest.raises(ValueError, match="not in the record: abc"):
         rec.to_arrays()
+
+
+def test_source_bsdf_round_trips_and_its_textures_must_be_in_the_record(tmp_path):
+    rec = _plain_record()
+    tex = Texture.from_pixels(np.full((2, 2, 3), 90, np.uint8))
+    rec.shapes[0].source_bsdf = {"type": "twosided", "bsdf_0": {"type": "roughplastic", "alpha": 0.15,
+                                 "diffuse_reflectance": {"type": "bitmap", "texture": tex.key, "raw": False}}}
+    with pytest.raises(ValueError, match=tex.key):
+        rec.to_arrays()  # a description's texture is checked like a material's
+    rec.add_texture(tex)
+    arrays, attrs = rec.to_arrays()
+    store = Store(str(tmp_path))
+    store.write_arrays("ingest/x.zarr", arrays, attrs, item_arrays=())
+    back = SceneRecord.from_arrays(store.read_arrays("ingest/x.zarr"), store.read_attrs("ingest/x.zarr"))
+    assert back.shapes[0].source_bsdf == rec.shapes[0].source_bsdf and tex.key in back.textures
+    assert all(s.source_bsdf is None for s in back.shapes[1:])
