@@ -240,3 +240,14 @@ def test_unusual_bsdfs_map_to_the_nearest_material_with_a_note(tmp_path: Path) -
                      ("numeric_metal", "conductor with numeric eta/k"),
                      ("checker", "procedural texture 'reflectance' replaced by its mean colour"),
                      ("textured_ball", "textured shape without UVs")}
+
+
+def test_a_shape_of_zero_area_is_left_out_and_listed(tmp_path: Path) -> None:
+    """Public scenes carry leftovers whose every triangle is a sliver; Mitsuba renders nothing of them."""
+    (tmp_path / "sliver.obj").write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n")
+    extra = '<shape type="obj" id="Mesh432"><string name="filename" value="sliver.obj"/></shape>'
+    path = _write(tmp_path, extra)
+    rec = load_xml_house(str(path))
+    validate_record(rec, str(path))  # the house is usable
+    assert "Mesh432" not in {s.name for s in rec.shapes}
+    assert rec.meta["dropped_shapes"] == [{"shape": "Mesh432", "reason": "all 2 faces have zero area"}]

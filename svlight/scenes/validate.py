@@ -13,7 +13,7 @@ from svlight.scenes.record import LABELS, SceneError, SceneRecord, Shape
 MIN_EXTENT_M = 1.0
 MAX_EXTENT_M = 500.0
 MAX_HEIGHT_M = 50.0  # a 4 m room in centimetres stays under MAX_EXTENT_M but not under this
-_ZERO_AREA = 1e-12  # m²; below this a triangle is degenerate
+ZERO_AREA_M2 = 1e-12  # below this a triangle is degenerate
 
 
 def one_line(text: str) -> str:
@@ -70,7 +70,7 @@ def _check_shape(shape: Shape, origin: str) -> None:
         )
     tri = v.astype(np.float64)[f]
     area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    if not np.any(area > _ZERO_AREA):
+    if not np.any(area > ZERO_AREA_M2):
         raise scene_error(origin, f"{what} is degenerate: all {len(f)} faces have zero area")
     if shape.label not in LABELS:
         raise scene_error(origin, f"{what} has unknown label '{shape.label}' (expected one of {', '.join(LABELS)})")

@@ -5,7 +5,8 @@ sensor settings other than poses dropped, files outside the folder refused), the
 by Mitsuba itself and flattened:
 
 - shapes -> meshes with their shading normals and UVs, wound to face where Mitsuba shades
-  and emits (``geometry``);
+  and emits (``geometry``); a shape whose every face has zero area is left out and listed in
+  ``meta["dropped_shapes"]`` (it renders nothing; validation would refuse the house);
 - BSDFs -> the file's own BSDF as a Mitsuba plugin description, ``Shape.source_bsdf``, which
   the renderer builds as it is (``plugin_description``: only plugins with a fixture test;
   the others are rendered from svlight's translation and listed in ``meta["replaced_bsdfs"]``),
@@ -47,7 +48,7 @@ from svlight.scenes.mitsuba_xml.plugin_description import Description, Refused, 
 from svlight.scenes.mitsuba_xml.tree import (AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths,
                                              replace_unknown_bsdfs)
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
-from svlight.scenes.validate import scene_error
+from svlight.scenes.validate import ZERO_AREA_M2, scene_error
 
 __all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT", "LOADER_VERSION"]
 
@@ -111,7 +112,7 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
             scene = mi.load_string(tree.text(), optimize=False)
         except Exception as exc:  # Mitsuba raises RuntimeError with its parser's message
             raise scene_error(where, f"Mitsuba could not load it: {exc}") from None
-        shapes, textures, notes, material_notes, replaced = _shapes(mi, scene, tree, over, rot)
+        shapes, textures, notes, material_notes, replaced, dropped = _shapes(mi, scene, tree, over, rot)
         environment = _environment(mi, scene, tree, rot)
         viewpoints = _viewpoints(mi, scene, rot, over.unit)
     meta: dict[str, Any] = {"xml": where, "up": up, "unit": over.unit, "variant": LOAD_VARIANT,
@@ -128,6 +129,8 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
         meta["material_notes"] = material_notes
     if replaced:
         meta["replaced_bsdfs"] = replaced
+    if dropped:
+        meta["dropped_shapes"] = dropped
     record = SceneRecord(
         house_id=house_id or xml_house_id(path),
         source="mitsuba_xml",
@@ -162,15 +165,18 @@ def _load_variant(mi) -> Iterator[None]:
 
 
 def _shapes(mi, scene, tree: SceneTree, over: Overrides, rot: np.ndarray
-            ) -> tuple[list[Shape], list[Texture], list[dict[str, str]], list[dict[str, str]], list[dict[str, str]]]:
+            ) -> tuple[list[Shape], list[Texture], list[dict[str, str]], list[dict[str, str]], list[dict[str, str]],
+                       list[dict[str, str]]]:
     """Shapes, textures, notes on what renders approximate, on what svlight's own ``Material`` of a kept
-    source BSDF leaves out (albedo targets, labels), and the BSDFs svlight's translation replaces."""
+    source BSDF leaves out (albedo targets, labels), the BSDFs svlight's translation replaces and the
+    shapes left out (every face of zero area: Mitsuba renders nothing of them)."""
     where = str(tree.path)
     shapes: list[Shape] = []
     textures: list[Texture] = []
     notes: list[dict[str, str]] = []
     material_notes: list[dict[str, str]] = []
     replaced: list[dict[str, str]] = []
+    dropped: list[dict[str, str]] = []
     used: set[str] = set()
     materials: dict[int, MaterialInfo] = {}
     described: dict[int, Description | Refused] = {}
@@ -181,6 +187,9 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides, rot: np.ndarray
         mesh = mesh_of(mi, s)
         if mesh is None:
             raise scene_error(where, f"shape '{name}' ({kind}) is not a mesh and cannot be tessellated")
+        if not _has_area(over.unit * mesh.vertices, mesh.faces):  # (public scenes have such leftovers)
+            dropped.append({"shape": name, "reason": f"all {len(mesh.faces)} faces have zero area"})
+            continue
         bsdf_el = _bsdf_element(element, tree)
         shared = id(bsdf_el) if bsdf_el is not None else None  # shapes sharing a BSDF element share its reading
         info = materials.get(shared) if shared is not None else None
@@ -238,7 +247,13 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides, rot: np.ndarray
                 where, f"emitter '{e.id() or e.class_name()}' ({e.class_name()}) is not an area light or environment: "
                 "it cannot be represented (use an area emitter on a shape)"
             )
-    return shapes, textures, notes, material_notes, replaced
+    return shapes, textures, notes, material_notes, replaced, dropped
+
+
+def _has_area(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    return bool(np.any(area > ZERO_AREA_M2))
 
 
 def _bsdf_label(bsdf_el) -> str:
