@@ -5,7 +5,8 @@ mesh file names: ``svlight.scenes.labels``); one table per house groups its shap
 and the material name beside them, so a reader sees at a glance that ``Paneling`` became a
 wall and ``Brass`` stayed "other". A second table lists each shape whose source BSDF was
 rendered from svlight's own translation instead (``meta["replaced_bsdfs"]``) and why, a third
-what was rewritten before Mitsuba loaded the file (plugins Mitsuba 3 lacks, ``meta["upgraded"]``).
+what was rewritten before Mitsuba loaded the file (plugins Mitsuba 3 lacks, ``meta["upgraded"]``),
+and the shapes left out (``meta["dropped_shapes"]``: every face of zero area).
 Procedural houses are left out: svlight named their shapes itself.
 """
 
@@ -64,6 +65,9 @@ def source_label_sections(store: Any) -> list[Section]:
             sec.blocks.append(Table(f"BSDFs replaced by svlight's translation ({kept} of {len(record.shapes)} shapes "
                                     "render the file's own)", ["shape", "source BSDF", "reason", "rendered as"],
                                     replaced, bad_rows=frozenset(range(len(replaced)))))
+            dropped = [[d.get("shape", ""), d.get("reason", "")] for d in record.meta.get("dropped_shapes", [])]
+            if dropped:
+                sec.blocks.append(Table("shapes left out", ["shape", "reason"], dropped))
             upgraded = [[line] for line in record.meta.get("upgraded", [])]
             if upgraded:  # plugins Mitsuba 3 lacks and 0.6-era values, rewritten before Mitsuba loads the file
                 sec.blocks.append(Table("rewritten on load (Mitsuba 3 lacks them)", ["what"], upgraded,
