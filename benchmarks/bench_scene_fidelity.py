@@ -45,7 +45,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from xml_fidelity import film_aspect, median_pixel_ratio, reference_scene  # benchmarks/ is the script's folder: first on sys.path
+# benchmarks/ is the script's folder, first on sys.path
+from xml_fidelity import film_aspect, median_pixel_ratio, reference_scene
 
 MIDDLE_GREY = 0.18
 INSIDE_MIN = 0.7  # cameras
