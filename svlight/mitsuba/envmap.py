@@ -67,8 +67,10 @@ def environment_emitter_dict(environment: Environment) -> dict[str, Any]:
     """Mitsuba emitter dict for a sky (``svlight.mitsuba.lighting_spec.Environment``).
 
     Kinds: ``latlong`` (``data`` [H, W, 3] float, ``rotation_deg`` or ``to_world``, ``scale``);
-    ``envmap`` (``path`` to an EXR/HDR file) and ``constant`` (``radiance`` times ``scale``), as
-    ingested from Mitsuba XML sources.
+    ``envmap`` (``path`` to an EXR/HDR file; ``rows == "mitsuba"``: the file's rows are Mitsuba's
+    pole-pinned ones, as a Mitsuba XML source's envmap is authored, so it is handed to Mitsuba's
+    ``envmap`` as it is; else it is a pixel-centred latlong, re-gridded) and ``constant``
+    (``radiance`` times ``scale``), as ingested from Mitsuba XML sources.
     """
     kind = environment.kind
     if kind == "constant":
@@ -80,6 +82,9 @@ def environment_emitter_dict(environment: Environment) -> dict[str, Any]:
         return _latlong_emitter(environment.data, environment.scale, _to_world(environment))
     if kind == "envmap" and environment.path:
         data = read_hdr(environment.path)
+        if environment.rows == "mitsuba":  # a source's own file, read as Mitsuba's envmap reads it
+            return {"type": "envmap", "bitmap": mi.Bitmap(np.ascontiguousarray(data)),
+                    "scale": float(environment.scale), "to_world": _to_world(environment)}
         return _latlong_emitter(data, environment.scale, _to_world(environment))
     raise ValueError(
         f"unsupported environment {kind!r}: expected 'latlong' (data), 'envmap' (filename) or 'constant' (radiance)"

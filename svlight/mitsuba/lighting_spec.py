@@ -45,6 +45,7 @@ class Environment:
     to_world: tuple[float, ...] | None = None
     scale: float = 1.0
     source: str = ""
+    rows: str = ""  # "mitsuba": an envmap file authored for Mitsuba's envmap (pole-pinned rows), used as it is
 
     def __post_init__(self) -> None:
         if self.radiance is not None:
@@ -62,7 +63,7 @@ class Environment:
         """A record's environment dict (``SceneRecord.environment``, as ingested) as a typed value.
 
         Keys: ``type``, ``data`` (latlong), ``filename`` (envmap), ``radiance`` (constant),
-        ``rotation_deg``, ``to_world``, ``scale``. A constant sky's ``scale`` in the dict is not
+        ``rotation_deg``, ``to_world``, ``scale``, ``rows``. A constant sky's ``scale`` in the dict is not
         read: ingest folds its value into ``radiance``.
         """
         kind = str(spec.get("type"))
@@ -74,6 +75,7 @@ class Environment:
             rotation_deg=float(spec.get("rotation_deg", 0.0)),
             to_world=spec.get("to_world"),
             scale=1.0 if kind == "constant" else float(spec.get("scale", 1.0)),
+            rows=str(spec.get("rows") or ""),
         )
 
     def scaled(self, factor: float) -> Environment:

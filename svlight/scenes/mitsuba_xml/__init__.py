@@ -5,12 +5,19 @@ sensor settings other than poses dropped, files outside the folder refused), the
 by Mitsuba itself and flattened:
 
 - shapes -> meshes with their shading normals and UVs, wound to face where Mitsuba shades
-  and emits (``geometry``);
-- BSDFs -> ``Material``s, bitmap textures -> ``Texture``s by content hash (``materials``);
+  and emits (``geometry``); a shape whose every face has zero area is left out and listed in
+  ``meta["dropped_shapes"]`` (it renders nothing; validation would refuse the house);
+- BSDFs -> the file's own BSDF as a Mitsuba plugin description, ``Shape.source_bsdf``, which
+  the renderer builds as it is (``plugin_description``: only plugins with a fixture test;
+  the others are rendered from svlight's translation and listed in ``meta["replaced_bsdfs"]``),
+  plus svlight's own ``Material`` of it for albedo targets, labels and glass detection
+  (``bsdf_translation``; what it leaves out: ``meta["material_notes"]``); bitmap textures ->
+  ``Texture``s by content hash;
 - ``area`` emitters -> the shape's emission (one-sided, as in Mitsuba);
 - an environment emitter (envmap, constant, sunsky...) -> ``record.environment``:
   ``{"type", "params": its scalar Mitsuba parameters, "to_world": 4x4 in the world frame}``
-  plus ``"radiance"`` (constant) or ``"scale"`` and ``"filename"`` (envmap); point, spot,
+  plus ``"radiance"`` (constant) or ``"scale"``, ``"filename"`` and ``"rows": "mitsuba"`` (envmap,
+  rendered from the file as Mitsuba reads it); point, spot,
   directional and projector lights are refused;
 - perspective sensors -> ``record.viewpoints`` (``fov_deg`` horizontal);
 - labels from the shape id, then its BSDF id, then its mesh file's stem
@@ -37,16 +44,17 @@ from svlight.scenes.labels import infer_label
 from svlight.scenes.mitsuba_xml.geometry import mesh_of
 from svlight.scenes.mitsuba_xml.bsdf_translation import MaterialInfo, material_of
 from svlight.scenes.mitsuba_xml.overrides import Overrides, override_path, read_overrides
+from svlight.scenes.mitsuba_xml.plugin_description import Description, Refused, describe_bsdf, uses_uvs
 from svlight.scenes.mitsuba_xml.tree import (AUTO_ID_PREFIX, SceneTree, read_tree, referenced_paths,
                                              replace_unknown_bsdfs)
 from svlight.scenes.record import Material, SceneRecord, Shape, Texture, Viewpoint
-from svlight.scenes.validate import scene_error
+from svlight.scenes.validate import ZERO_AREA_M2, scene_error
 
 __all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT", "LOADER_VERSION"]
 
 LOAD_VARIANT = "scalar_rgb"
 # The XML loader's version, for content digests of XML houses: bump it when one file ingests differently.
-LOADER_VERSION = 2
+LOADER_VERSION = 3  # 3: shapes carry the file's own BSDF (source_bsdf); envmaps load as Mitsuba loads them
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
     "EnvironmentMapEmitter": "envmap",
@@ -104,7 +112,7 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
             scene = mi.load_string(tree.text(), optimize=False)
         except Exception as exc:  # Mitsuba raises RuntimeError with its parser's message
             raise scene_error(where, f"Mitsuba could not load it: {exc}") from None
-        shapes, textures, notes = _shapes(mi, scene, tree, over, rot)
+        shapes, textures, notes, material_notes, replaced, dropped = _shapes(mi, scene, tree, over, rot)
         environment = _environment(mi, scene, tree, rot)
         viewpoints = _viewpoints(mi, scene, rot, over.unit)
     meta: dict[str, Any] = {"xml": where, "up": up, "unit": over.unit, "variant": LOAD_VARIANT,
@@ -117,6 +125,12 @@ def load_xml_house(xml_path: str, house_id: str | None = None, up: str | None = 
         meta["upgraded"] = tree.upgraded
     if notes:
         meta["approximated"] = notes
+    if material_notes:
+        meta["material_notes"] = material_notes
+    if replaced:
+        meta["replaced_bsdfs"] = replaced
+    if dropped:
+        meta["dropped_shapes"] = dropped
     record = SceneRecord(
         house_id=house_id or xml_house_id(path),
         source="mitsuba_xml",
@@ -150,14 +164,22 @@ def _load_variant(mi) -> Iterator[None]:
             mi.set_variant(previous)
 
 
-def _shapes(mi, scene, tree: SceneTree, over: Overrides,
-            rot: np.ndarray) -> tuple[list[Shape], list[Texture], list[dict[str, str]]]:
+def _shapes(mi, scene, tree: SceneTree, over: Overrides, rot: np.ndarray
+            ) -> tuple[list[Shape], list[Texture], list[dict[str, str]], list[dict[str, str]], list[dict[str, str]],
+                       list[dict[str, str]]]:
+    """Shapes, textures, notes on what renders approximate, on what svlight's own ``Material`` of a kept
+    source BSDF leaves out (albedo targets, labels), the BSDFs svlight's translation replaces and the
+    shapes left out (every face of zero area: Mitsuba renders nothing of them)."""
     where = str(tree.path)
     shapes: list[Shape] = []
     textures: list[Texture] = []
     notes: list[dict[str, str]] = []
+    material_notes: list[dict[str, str]] = []
+    replaced: list[dict[str, str]] = []
+    dropped: list[dict[str, str]] = []
     used: set[str] = set()
     materials: dict[int, MaterialInfo] = {}
+    described: dict[int, Description | Refused] = {}
     for i, s in enumerate(scene.shapes()):
         kind = s.class_name()
         element = tree.shapes.get(s.id())
@@ -165,6 +187,9 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
         mesh = mesh_of(mi, s)
         if mesh is None:
             raise scene_error(where, f"shape '{name}' ({kind}) is not a mesh and cannot be tessellated")
+        if not _has_area(over.unit * mesh.vertices, mesh.faces):  # (public scenes have such leftovers)
+            dropped.append({"shape": name, "reason": f"all {len(mesh.faces)} faces have zero area"})
+            continue
         bsdf_el = _bsdf_element(element, tree)
         shared = id(bsdf_el) if bsdf_el is not None else None  # shapes sharing a BSDF element share its reading
         info = materials.get(shared) if shared is not None else None
@@ -172,11 +197,30 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
             info = material_of(mi, s.bsdf(), bsdf_el, tree)
             if shared is not None:
                 materials[shared] = info
+        source = described.get(shared) if shared is not None else None
+        if source is None:
+            try:
+                source = describe_bsdf(mi, bsdf_el, tree, info.to_uv)
+            except Refused as exc:
+                source = exc
+            if shared is not None:
+                described[shared] = source
         uvs = _record_uvs(mesh.uvs, info)
         if info.texture is not None and uvs is None:
             info = MaterialInfo(_untextured(info), None, None,
                                 [*info.notes, "textured shape without UVs: its texture's mean colour is used"])
-        notes += [{"shape": name, "note": n} for n in info.notes]
+        if not isinstance(source, Refused) and uvs is None and uses_uvs(source.plugin):
+            # A tessellated sphere has no UVs where Mitsuba's has its own: the lookup would differ.
+            source = Refused("a textured BSDF on a shape without UVs")
+        if isinstance(source, Refused):  # svlight's translation renders it: say so and what it dropped
+            replaced.append({"shape": name, "bsdf": _bsdf_label(bsdf_el), "reason": str(source),
+                             "replacement": info.material.kind})
+            notes += [{"shape": name, "note": n} for n in info.notes]
+        else:
+            material_notes += [{"shape": name, "note": n} for n in info.notes]
+            for t in source.textures:
+                if all(t.key != x.key for x in textures):
+                    textures.append(t)
         material = info.material
         if info.texture is not None:
             if all(t.key != info.texture.key for t in textures):
@@ -195,6 +239,7 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
             normals=None if mesh.normals is None else (mesh.normals @ rot.T).astype(np.float32),
             uvs=uvs,
             material=material,
+            source_bsdf=None if isinstance(source, Refused) else source.plugin,
         ))
     for e in scene.emitters():
         if not e.is_environment() and e.class_name() != "AreaLight":
@@ -202,7 +247,19 @@ def _shapes(mi, scene, tree: SceneTree, over: Overrides,
                 where, f"emitter '{e.id() or e.class_name()}' ({e.class_name()}) is not an area light or environment: "
                 "it cannot be represented (use an area emitter on a shape)"
             )
-    return shapes, textures, notes
+    return shapes, textures, notes, material_notes, replaced, dropped
+
+
+def _has_area(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    return bool(np.any(area > ZERO_AREA_M2))
+
+
+def _bsdf_label(bsdf_el) -> str:
+    if bsdf_el is None:
+        return "(default)"
+    return f"{bsdf_el.get('type', '')}" + (f" '{bsdf_el.get('id')}'" if bsdf_el.get("id") else "")
 
 
 def _shape_name(mitsuba_id: str, element, kind: str, index: int, used: set[str]) -> str:
@@ -308,6 +365,7 @@ def _environment(mi, scene, tree: SceneTree, rot: np.ndarray) -> dict[str, Any] 
         env["radiance"] = [float(c) for c in (np.repeat(v, 3) if v.size == 1 else v[:3])]
     if env["type"] == "envmap":
         env["scale"] = float(env["params"].get("scale", 1.0))
+        env["rows"] = "mitsuba"  # the author's file renders as Mitsuba reads it, not re-gridded
         for el in tree.root.iter("emitter"):
             if el.get("type") == "envmap":
                 for s in el.iter("string"):
