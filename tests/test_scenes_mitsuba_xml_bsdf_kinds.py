@@ -96,13 +96,13 @@ KINDS = {
 UNDER_TEST = ("block", "panel", "panel_away")
 
 
-@pytest.fixture(scope="module", autouse=True)
-
 def _own_sky(record) -> Lighting:
     """The record's own sky (as ingested from the file), nothing else changed."""
     sky = Environment.from_spec(record.environment) if record.environment else None
     return Lighting(environment=sky)
 
+
+@pytest.fixture(scope="module", autouse=True)
 def render_variant():
     use_render_variant()
     if not is_jit_variant():
