@@ -191,5 +191,5 @@ def test_envmap_with_its_own_to_world_and_scale_renders_as_mitsuba(tmp_path: Pat
     f = _figures(*_renders(path, record))
     assert _within(f), f
     # The file's pixels as they are (Mitsuba's pole-pinned rows), not re-gridded as svlight's own panoramas.
-    emitter = environment_emitter_dict(record.environment)
+    emitter = environment_emitter_dict(Environment.from_spec(record.environment))
     np.testing.assert_array_equal(np.asarray(emitter["bitmap"]), sky_pixels())
