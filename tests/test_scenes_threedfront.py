@@ -1,5 +1,7 @@
-"""The 3D-FRONT source on a fixture house written in the published schema: labels, rooms, window,
-door, lamps, the sofa's texture, placement, the missing-file policy, listing and digests."""
+"""The 3D-FRONT source on a fixture house that reproduces what real house files hold (see
+``threedfront_fixtures``): unpublished entries, bogus normals, opening reveals, bay windows,
+centimetre models, numeric strings, UVTransform, glass parts, lamps through the ceiling, broken
+meshes; plus placement, the missing-file policy, listing and digests."""
 
 from __future__ import annotations
 
@@ -11,10 +13,12 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from threedfront_fixtures import (
-    FLOOR_TEXTURE, GHOST, HOUSE_UID, LAMP, SOFA, SOFA_TEXTURE, house_json, write_front_dataset)
+    CEILING_LAMP, FLOOR_JID, FLOOR_TEXTURE, HOUSE_UID, LAMP, PENDANT, PICTURE, SOFA, SOFA_TEXTURE, TABLE,
+    UNPUBLISHED, house_json, write_front_dataset)
 from svlight.scenes.record import SceneError, SceneRecord, Texture
 from svlight.scenes.sources import list_houses, load_house
 from svlight.scenes.threedfront import load_front_house
+from svlight.scenes.threedfront.orient import face_normals
 from svlight.scenes.threedfront.transform import place_points, quaternion_matrix
 from svlight.pipeline.config import preset_config
 
@@ -63,35 +67,214 @@ def test_normals_stay_perpendicular_under_non_uniform_scale() -> None:
     assert np.allclose([(w[1] - w[0]) @ m, (w[2] - w[0]) @ m], 0.0, atol=1e-12)
 
 
-def test_labels_rooms_window_and_door(record: SceneRecord) -> None:
+def test_labels_rooms_openings_and_unpublished_entries(record: SceneRecord) -> None:
     assert record.house_id == HOUSE_UID and record.source == "3dfront"
     assert [r.name for r in record.rooms] == ["LivingRoom-101", "Bedroom-102"]
     assert record.meta["room_types"] == ["LivingRoom", "Bedroom"]
     assert np.allclose(record.rooms[0].bbox_min, (0, 0, 0)) and np.allclose(record.rooms[0].bbox_max, (4, 2.6, 3))
     assert np.allclose(record.rooms[1].bbox_min, (4, 0, 0)) and np.allclose(record.rooms[1].bbox_max, (7, 2.6, 3))
     assert {s.label for s in record.shapes} == {"floor", "ceiling", "wall", "window", "door", "furniture", "light"}
-    (window,) = _by_label(record, "window")
-    assert window.room == 0 and np.allclose(window.vertices[:, 2], 0.0)
-    assert np.allclose(window.vertices.min(0), (1.5, 0.9, 0.0)) and np.allclose(window.vertices.max(0), (2.5, 2.0, 0))
+    # The Window mesh is the opening's reveals: kept solid; its portal spans the opening mid-wall.
+    (reveals,) = [s for s in record.shapes if s.name.endswith("/Window/m-window")]
+    assert reveals.label == "wall" and len(reveals.faces) == 8
+    pane, portal = sorted(_by_label(record, "window"), key=lambda s: s.name)
+    assert portal.room == 0 and portal.name.endswith("m-window/opening")
+    assert np.allclose(portal.vertices.min(0), (1.5, 0.9, -0.1))
+    assert np.allclose(portal.vertices.max(0), (2.5, 2.0, -0.1))
     (door,) = _by_label(record, "door")
-    assert np.allclose(door.vertices.min(0), (4.0, 0.0, 1.0))
+    assert np.allclose(door.vertices.min(0), (3.95, 0.0, 1.0)) and np.allclose(door.vertices.max(0), (4.05, 2.1, 1.9))
     assert len(_by_label(record, "floor")) == 2 and {s.room for s in _by_label(record, "floor")} == {0, 1}
-    # The house marks one furniture entry unpublished: left out and counted, not an error.
-    assert record.meta["unpublished"] == 1 and not any(GHOST in s.name for s in record.shapes)
+    # Entries without "valid" (a door and a window, never published) are counted, not errors.
+    assert record.meta["unpublished"] == 2 and not any(u in s.name for s in record.shapes for u in UNPUBLISHED)
     assert record.meta["skipped"] == [] and record.meta["skipped_count"] == 0
+    assert record.meta["outside"] == []
+
+
+def test_only_a_present_true_valid_key_publishes_an_entry(tmp_path: Path) -> None:
+    from svlight.scenes.threedfront.house_json import parse_house
+
+    data = house_json()
+    data["furniture"][0]["valid"] = "yes"  # not the literal true the toolbox keeps
+    path = tmp_path / "h.json"
+    path.write_text(json.dumps(data))
+    f = parse_house(path).furniture
+    assert not f["f-sofa"].valid and not f[UNPUBLISHED[0]].valid and f["f-lamp"].valid
+
+
+def test_bay_window_keeps_its_boards_and_frames_and_opens_only_the_panes(record: SceneRecord) -> None:
+    pane = next(s for s in record.shapes if s.name.endswith("m-bay/pane"))
+    solid = next(s for s in record.shapes if s.name.endswith("BayWindow/m-bay"))
+    assert pane.label == "window" and len(pane.faces) == 6  # front and two side panes
+    assert solid.label == "wall" and len(solid.faces) == 8  # seat board, header, mullion, transom
+    n, _ = face_normals(solid.vertices, solid.faces)
+    flat = np.abs(n[:, 1]) > 0.7
+    c = solid.vertices[solid.faces].mean(axis=1)
+    assert np.all(n[flat & (c[:, 1] < 1.0), 1] > 0) and np.all(n[flat & (c[:, 1] > 2.0), 1] < 0)  # seat up, header down
+    assert record.meta["facing"]["bay_pane_faces"] == 6
+
+
+def test_faces_shade_the_way_their_geometry_says_not_the_file_normals(record: SceneRecord) -> None:
+    from svlight.scenes.threedfront.checks import house_checks
+
+    checks = house_checks(record)
+    assert checks["floor_up"] >= 0.99 and checks["ceiling_down"] >= 0.99 and checks["walls_into_room"] >= 0.99
+    assert checks["wall_faces"] >= 20
+    # The file's normals were all wrong for floors, and the floors wound downwards: every face was turned.
+    facing = record.meta["facing"]
+    assert facing["file_normals_floor_agree"] == 0 and facing["file_normals_floor_faces"] == 4
+    assert facing["flipped_floor"] == 4 and facing["flipped_wall"] > 0
+    assert all(s.normals is None for s in record.shapes if s.label in ("floor", "ceiling", "wall"))
+    # Reveals face into their opening.
+    reveals = next(s for s in record.shapes if s.name.endswith("/Window/m-window"))
+    n, _ = face_normals(reveals.vertices, reveals.faces)
+    centre = 0.5 * (reveals.vertices.min(0) + reveals.vertices.max(0))
+    assert np.all(np.einsum("ij,ij->i", n, centre - reveals.vertices[reveals.faces].mean(axis=1)) > 0)
+
+
+def test_the_facing_checks_can_fail(record: SceneRecord) -> None:
+    """The guard sees a record wound as the file was: floors down, half the walls backwards."""
+    from dataclasses import replace as dc_replace
+
+    from svlight.scenes.threedfront.checks import house_checks
+
+    shapes = [dc_replace(s, faces=s.faces[:, ::-1].copy()) if s.label in ("floor", "ceiling") else s
+              for s in record.shapes]
+    wall = next(i for i, s in enumerate(shapes) if "/WallInner/" in s.name)
+    shapes[wall] = dc_replace(shapes[wall], faces=shapes[wall].faces[:, ::-1].copy())
+    bad = house_checks(SceneRecord(record.house_id, record.source, shapes, record.rooms))
+    assert bad["floor_up"] == 0.0 and bad["ceiling_down"] == 0.0 and bad["walls_into_room"] < 0.99
+
+
+def test_centimetre_models_are_scaled_and_recorded(record: SceneRecord, tmp_path: Path) -> None:
+    parts = [s for s in record.shapes if "furniture/4/" in s.name]
+    v = np.concatenate([s.vertices for s in parts])
+    assert np.allclose(np.ptp(v, axis=0), (0.8, 0.58, 0.04), atol=1e-4)
+    assert dict(record.meta["scaled_models"]) == {PICTURE: "centimetres: extent 80 is 100x the entry's size"}
+    # Without the entry's bbox the size alone gives it away.
+    data = house_json()
+    del next(f for f in data["furniture"] if f["jid"] == PICTURE)["bbox"]
+    d = write_front_dataset(tmp_path, {"h": data})
+    rec = load_front_house(d["front"] / "h.json", _section(d))
+    assert "no size to compare" in dict(rec.meta["scaled_models"])[PICTURE]
+    from svlight.scenes.threedfront.checks import house_checks
+
+    assert house_checks(rec)["oversized"] == 0 and house_checks(rec)["outside_envelope"] == 0
+
+
+def test_units_rule() -> None:
+    from svlight.scenes.threedfront.units import model_scale
+
+    assert model_scale(np.array([0.9, 0.76, 0.46]), (0.9, 0.76, 0.46)) == (1.0, "")
+    assert model_scale(np.array([90.0, 76.0, 46.0]), (0.46, 0.9, 0.76))[0] == 0.01  # axes in any order
+    assert model_scale(np.array([3.0, 2.5, 0.1]), None) == (1.0, "")  # a large wardrobe in metres
+    assert model_scale(np.array([12.0, 5.0, 1.0]), None)[0] == 0.01
+
+
+def test_materials_as_the_file_says(record: SceneRecord, tmp_path: Path) -> None:
+    floor = next(s for s in record.shapes if s.name.endswith("m-floor-lr"))
+    assert np.allclose(floor.uvs.max(0), (2.0, 2.0))  # UVTransform tiles the floor texture twice
+    assert record.meta["dropped_maps"] == ["material mat-wall: normal map "
+                                           "https://example.invalid/i/9a8b-wall-normal/normal.jpg"]
+    (glass,) = [s for s in record.shapes if s.name.endswith("/glass_001")]
+    assert glass.material.kind == "thin_dielectric" and record.meta["glass_parts"] == 1
+    legs = next(s for s in record.shapes if s.name.endswith("furniture/6/solid_002"))
+    assert legs.material.kind == "diffuse"
+    # A texture is found by its material's jid even where its URL names another folder.
+    from svlight.scenes.threedfront.house_loader import mesh_texture_file
+
+    d = write_front_dataset(tmp_path)
+    assert mesh_texture_file(str(d["textures"]), "https://x.invalid/i/other/a.jpg", FLOOR_JID) == \
+        d["textures"] / FLOOR_JID / "texture.png"
+    assert mesh_texture_file(str(d["textures"]), f"https://x.invalid/i/{FLOOR_JID}/a.jpg") == \
+        d["textures"] / FLOOR_JID / "texture.png"
+
+
+def test_numeric_strings_are_numbers(record: SceneRecord) -> None:
+    ceiling = next(s for s in record.shapes if s.name.endswith("m-ceil-br"))
+    assert np.allclose(ceiling.vertices.min(0), (4, 2.6, 0)) and len(ceiling.faces) == 2
+
+
+def test_lamps_hang_below_their_ceiling(record: SceneRecord) -> None:
+    from svlight.scenes.threedfront.checks import house_checks
+
+    lamps = {m["jid"]: m for m in record.meta["lamps"]}
+    assert lamps[CEILING_LAMP]["lowered_m"] == pytest.approx(0.51, abs=1e-4)
+    assert lamps[LAMP]["lowered_m"] == 0.0 and lamps[PENDANT]["lowered_m"] == 0.0  # touching is not above
+    shade = next(s for s in record.shapes if "furniture/5/" in s.name and s.label == "light")
+    assert shade.vertices[:, 1].max() == pytest.approx(2.59, abs=1e-5)
+    checks = house_checks(record)
+    assert checks["lamps"] == 3 and checks["lamps_below_ceiling"] == 3
+
+
+def _broken_mesh_house(kind: str) -> dict:
+    data = house_json(f"broken-{kind}")
+    mesh = next(m for m in data["mesh"] if m["uid"] == "m-wall-br")
+    if kind == "empty":
+        mesh["xyz"], mesh["faces"] = [], []
+    elif kind == "index":
+        mesh["faces"][-1] = 999
+    else:
+        mesh["xyz"][4] = float("nan")
+    return data
+
+
+@pytest.mark.parametrize("kind,why", [("empty", "'xyz' holds 0 numbers"), ("index", "face index out of range"),
+                                      ("nan", "non-finite coordinates")])
+def test_a_broken_mesh_fails_or_skips_only_itself(tmp_path: Path, kind: str, why: str) -> None:
+    d = write_front_dataset(tmp_path, {"b": _broken_mesh_house(kind)})
+    house = d["front"] / "b.json"
+    with pytest.raises(SceneError) as err:
+        load_front_house(house, _section(d))
+    msg = str(err.value)
+    assert str(house) in msg and f"house broken-{kind}" in msg and "uid m-wall-br" in msg and why in msg
+    assert "\n" not in msg
+    rec = load_front_house(house, _section(d, missing="skip"))
+    assert rec.meta["skipped_count"] == 1 and "uid m-wall-br" in rec.meta["skipped"][0]
+    assert not any("m-wall-br" in s.name for s in rec.shapes)
+    assert any("m-bay" in s.name for s in rec.shapes) and len(rec.rooms) == 2  # the rest of the house stays
+    arrays = [s.vertices for s in rec.shapes]
+    assert all(np.isfinite(a).all() for a in arrays)  # nothing non-finite reaches the renderer
+
+
+def test_a_broken_model_fails_or_skips_only_itself(tmp_path: Path) -> None:
+    d = write_front_dataset(tmp_path)
+    obj = d["future"] / TABLE / "raw_model.obj"
+    obj.write_text(obj.read_text().replace("v  ", "v  nan ", 1).replace("v  nan ", "v  ", 0))
+    text = obj.read_text().splitlines()
+    i = next(k for k, line in enumerate(text) if line.startswith("v "))
+    text[i] = "v  nan 0.74 -0.45"
+    obj.write_text("\n".join(text) + "\n")
+    house = d["front"] / f"{HOUSE_UID}.json"
+    with pytest.raises(SceneError) as err:
+        load_front_house(house, _section(d))
+    msg = str(err.value)
+    assert str(obj) in msg and f"house {HOUSE_UID}" in msg and "furniture f-table" in msg
+    rec = load_front_house(house, _section(d, missing="skip"))
+    assert rec.meta["skipped_count"] == 1 and not any("furniture/6/" in s.name for s in rec.shapes)
+    assert any(s.name.endswith("furniture/0/seat") for s in rec.shapes)
+
+
+def test_placements_outside_the_house_are_dropped_and_listed(tmp_path: Path) -> None:
+    data = house_json()
+    child = next(c for c in data["scene"]["room"][0]["children"] if c["ref"] == "f-sofa")
+    child["pos"] = [30.0, 0.0, 2.4]
+    d = write_front_dataset(tmp_path, {"h": data})
+    rec = load_front_house(d["front"] / "h.json", _section(d))
+    assert len(rec.meta["outside"]) == 1 and "furniture f-sofa" in rec.meta["outside"][0]
+    assert not any(s.name.startswith("LivingRoom-101/furniture/0/") for s in rec.shapes)
 
 
 def test_lamps_emit_from_their_shades_only(record: SceneRecord) -> None:
-    lights = _by_label(record, "light")
-    assert len(lights) == 2 and all(s.emitter_two_sided for s in lights)
+    lights = [s for s in _by_label(record, "light")]
+    assert len(lights) == 3 and all(s.emitter_two_sided for s in lights)
     assert all(s.emission == pytest.approx((0.12, 0.12, 0.12)) for s in lights)
     assert not any(s.is_emitter for s in record.shapes if s.label != "light")  # the MTL's Ke is ignored
-    floor_lamp = next(s for s in lights if s.room == 0)
+    floor_lamp = next(s for s in lights if "furniture/1/" in s.name)
     assert floor_lamp.vertices[:, 1].min() >= 1.2 - 1e-6  # its shade (1.2 .. 1.6 m), not pole or base
     pendant = next(s for s in lights if s.room == 1)
     assert "lampshade" in pendant.name and np.allclose(pendant.vertices[:, 1].min(), 1.7)
     rules = {m["jid"]: m["rule"] for m in record.meta["lamps"]}
-    assert rules[LAMP].startswith("standing lamp") and len(rules) == 2
+    assert rules[LAMP].startswith("standing lamp") and rules[PENDANT] == "named parts" and len(rules) == 3
 
 
 def test_sofa_is_textured_instanced_and_placed(record: SceneRecord) -> None:
@@ -165,7 +348,8 @@ def test_bad_house_files_name_the_file_and_key(tmp_path: Path) -> None:
     bad["mesh"][0]["faces"] = bad["mesh"][0]["faces"][:-1]
     path = d["front"] / "bad.json"
     path.write_text(json.dumps(bad))
-    with pytest.raises(SceneError, match=r"bad\.json: mesh\[0\] \(uid m-floor-lr\): 'faces' holds 5 indices"):
+    with pytest.raises(SceneError, match=r"bad\.json: house bad: mesh\[0\] \(uid m-floor-lr, type Floor\): "
+                                         r"'faces' holds 5 indices"):
         load_front_house(path, _section(d))
     path.write_text("{not json")
     with pytest.raises(SceneError, match="invalid JSON"):
@@ -268,4 +452,5 @@ def test_house_file_categories_stand_in_for_model_info(tmp_path: Path) -> None:
     (d["future"] / "model_info.json").unlink()  # without it the house file's own words decide
     rec = load_front_house(d["front"] / "h.json", _section(d, missing="skip"))
     assert [m["category"] for m in rec.meta["lamps"]] == ["floor lamp"]
-    assert rec.meta["skipped_count"] == 1 and "no category for model pendant-0003" in rec.meta["skipped"][0]
+    assert rec.meta["skipped_count"] == 3  # the pendant, the ceiling lamp and the table have no words of their own
+    assert any("no category for model pendant-0003" in r for r in rec.meta["skipped"])

@@ -31,13 +31,13 @@ def test_fixture_houses_build_end_to_end_and_a_broken_jid_fails_alone(tmp_path: 
     assert str(d["future"] / "no-such-sofa" / "raw_model.obj") in ingest["broken"]["error_message"]
     assert "\n" not in ingest["broken"]["error_message"]
     good = ingest["good"]
-    assert (good["n_rooms"], good["n_windows"], good["n_emitters"]) == (2, 1, 2)
+    assert (good["n_rooms"], good["n_windows"], good["n_emitters"]) == (2, 2, 3)  # window portal + bay panes; 3 lamps
     labels = {s["label"] for s in store.read_attrs(good["array_path"])["shapes"]}
     assert labels == {"floor", "ceiling", "wall", "window", "door", "furniture", "light"}
     (lights,) = current_table(store, "lights").to_pylist()
     calib = json.loads(lights["calibration"])
     assert lights["house_id"] == "good" and lights["sky"] == "pool" and calib["pilot_views"] > 0
-    assert lights["n_emitters"] == 2 and 0.05 < lights["normalisation"] < 20  # foreign: normalised by the pilot
+    assert lights["n_emitters"] == 3 and 0.05 < lights["normalisation"] < 20  # foreign: normalised by the pilot
     cams = current_table(store, "cameras").to_pylist()
     assert cams and all(r["house_id"] == "good" for r in cams)
     images = current_table(store, "render_camera").to_pylist()

@@ -3,14 +3,25 @@
 What is read (the published schema, as the 3D-FRONT toolbox, BlenderProc and ATISS read it):
 - ``uid``: the house id (else the file stem);
 - ``furniture[]``: ``uid``, ``jid`` (the 3D-FUTURE model folder), optional ``category``,
-  ``title`` (``<category>/<product name>``) and ``valid`` (false: the model was not published);
-- ``mesh[]``: ``uid``, ``type`` (Floor, Ceiling, WallInner, Window, Door, ...), ``material``
-  (a material uid), flat ``xyz``, ``normal``, ``uv`` and ``faces`` (triangles);
-- ``material[]``: ``uid``, ``color`` (RGBA, 0-255, sRGB), ``texture`` (a URL whose last folder
-  names the texture in the 3D-FRONT-texture download; empty = none);
+  ``title`` (``<category>/<product name>``), ``bbox`` (the model's size in metres) and ``valid``.
+  Only entries whose ``valid`` is present and true are published models (the toolbox's rule):
+  real files leave the key out on about one entry in six (doors and windows with uids like
+  ``"2395/model"``, no category, no model released);
+- ``mesh[]``: ``uid``, ``type`` (Floor, Ceiling, WallInner, Window, Door, BayWindow, ...),
+  ``material`` (a material uid), flat ``xyz``, ``uv`` and ``faces`` (triangles); numbers may be
+  written as numeric strings (accepted, as BlenderProc does). ``normal`` is read only to count
+  how often it disagrees with the faces: real files carry vectors of length 4-6 that do not
+  match their geometry, so normals are derived from the faces (``orient``);
+- ``material[]``: ``uid``, ``jid`` (the texture's folder in the 3D-FRONT-texture download),
+  ``color`` (RGBA, 0-255, sRGB), ``texture`` (a URL whose last folder also names the texture;
+  empty = none), ``normaltexture`` (not rendered: counted) and ``UVTransform`` (9 numbers, a
+  3x3 matrix read row by row as the toolbox reads it: its upper-left 2x2 scales the UVs);
 - ``scene.room[]``: ``type``, ``instanceid`` and ``children[]`` placing a furniture or mesh uid
   (``ref``) with ``pos``, ``rot`` (quaternion x, y, z, w) and ``scale``.
 Room-level transforms are not applied (the children's are world placements, as the toolbox reads them).
+A mesh entry that cannot be used (no vertices, no triangles, a face index out of range, a
+non-finite or non-numeric coordinate) is not an error of the house: ``FrontHouse.bad_meshes``
+holds its reason and the loader applies the ``missing`` policy to that mesh alone.
 """
 
 from __future__ import annotations
@@ -30,7 +41,8 @@ class FrontFurniture:
     uid: str
     jid: str
     category: str | None  # the house file's own category / title (model_info.json comes first)
-    valid: bool = True
+    valid: bool = True  # "valid" present and true: a published model
+    bbox: tuple[float, float, float] | None = None  # the entry's model size, metres (units check)
 
 
 @dataclass
@@ -40,7 +52,7 @@ class FrontMesh:
     material: str | None
     vertices: np.ndarray  # float64 [V, 3], metres, +Y up
     faces: np.ndarray  # int64 [F, 3]
-    normals: np.ndarray | None
+    normals: np.ndarray | None  # the file's, untrusted: only counted against the faces
     uvs: np.ndarray | None
 
 
@@ -49,6 +61,10 @@ class FrontMaterial:
     uid: str
     color: tuple[float, float, float] | None  # 0-255 sRGB
     texture_url: str
+    jid: str = ""  # the 3D-FRONT-texture folder of its texture
+    uv_transform: np.ndarray | None = None  # 3x3, row by row; None = identity
+    normal_texture: str = ""  # a normal map's URL (not rendered)
+    alpha: float = 255.0  # colour alpha, 0-255
 
 
 @dataclass
@@ -76,6 +92,7 @@ class FrontHouse:
     meshes: dict[str, FrontMesh]
     materials: dict[str, FrontMaterial]
     rooms: list[FrontRoom]
+    bad_meshes: dict[str, str] = field(default_factory=dict)  # mesh uid -> why it cannot be used
 
 
 def read_house_json(path: str | Path) -> dict[str, Any]:
@@ -109,17 +126,19 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
         if not (isinstance(cat, str) and cat.strip()):  # a title reads "<category>/<product name>"
             cat = title.split("/")[0] if isinstance(title, str) else None
         cat = cat.strip() if isinstance(cat, str) and cat.strip() else None
-        furniture[uid] = FrontFurniture(uid, jid, cat, bool(f.get("valid", True)))
-    meshes = {}
+        # The toolbox keeps an entry only when "valid" is present and true: absent means unpublished.
+        furniture[uid] = FrontFurniture(uid, jid, cat, f.get("valid") is True, _bbox(f.get("bbox")))
+    meshes, bad = {}, {}
     for i, m in enumerate(_list(data, "mesh", where)):
-        mesh = _mesh(m, f"mesh[{i}]", where)
-        meshes[mesh.uid] = mesh
+        uid = _str(m, "uid", f"mesh[{i}]", where)
+        try:
+            meshes[uid] = _mesh(m, uid)
+        except ValueError as exc:  # this mesh only: the loader applies the missing policy to it
+            bad[uid] = f"mesh[{i}] (uid {uid}, type {str(m.get('type') or '?').strip()}): {exc}"
     materials = {}
     for i, m in enumerate(_list(data, "material", where)):
         uid = _str(m, "uid", f"material[{i}]", where)
-        color = m.get("color")
-        rgb = tuple(float(c) for c in color[:3]) if isinstance(color, list) and len(color) >= 3 else None
-        materials[uid] = FrontMaterial(uid, rgb, str(m.get("texture") or ""))  # type: ignore[arg-type]
+        materials[uid] = _material(m, uid)
     rooms = []
     for r_i, r in enumerate(_list(data["scene"], "room", where, "scene.room")):
         key = f"scene.room[{r_i}]"
@@ -133,7 +152,7 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
                 rot=_vector(c, "rot", 4, (0.0, 0.0, 0.0, 1.0), ck, where),
                 scale=_vector(c, "scale", 3, (1.0, 1.0, 1.0), ck, where)))
         rooms.append(room)
-    return FrontHouse(p, house_uid(data, p), furniture, meshes, materials, rooms)
+    return FrontHouse(p, house_uid(data, p), furniture, meshes, materials, rooms, bad)
 
 
 def _list(obj: dict[str, Any], key: str, where: str, name: str | None = None) -> list[dict[str, Any]]:
@@ -161,36 +180,80 @@ def _vector(obj: dict[str, Any], key: str, n: int, default: tuple[float, ...], a
     return arr
 
 
-def _numbers(m: dict[str, Any], key: str, at: str, where: str) -> np.ndarray:
+def _floats(value: Any, key: str) -> np.ndarray:
+    """A flat list of numbers or numeric strings -> float64; ValueError naming the key otherwise."""
+    if value is None:
+        return np.zeros(0)
+    if not isinstance(value, list):
+        raise ValueError(f"'{key}' is not a list")
     try:
-        return np.asarray(m.get(key) or [], np.float64).reshape(-1)
+        return np.asarray(value, np.float64).reshape(-1)  # numeric strings ("1.25") parse too
     except (TypeError, ValueError):
-        raise scene_error(where, f"{at}: '{key}' holds non-numbers") from None
+        raise ValueError(f"'{key}' holds non-numbers") from None
 
 
-def _mesh(m: dict[str, Any], at: str, where: str) -> FrontMesh:
-    uid = _str(m, "uid", at, where)
-    at = f"{at} (uid {uid})"
-    xyz = _numbers(m, "xyz", at, where)
+def _bbox(value: Any) -> tuple[float, float, float] | None:
+    try:
+        arr = np.asarray(value, np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if arr.size != 3 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        return None
+    return (float(arr[0]), float(arr[1]), float(arr[2]))
+
+
+def _material(m: dict[str, Any], uid: str) -> FrontMaterial:
+    color = m.get("color")
+    rgb, alpha = None, 255.0
+    try:
+        c = _floats(color, "color") if isinstance(color, list) else np.zeros(0)
+    except ValueError:
+        c = np.zeros(0)
+    if c.size >= 3 and np.all(np.isfinite(c)):
+        rgb = (float(c[0]), float(c[1]), float(c[2]))
+        alpha = float(c[3]) if c.size >= 4 else 255.0
+    uvt = None
+    try:
+        t = _floats(m.get("UVTransform"), "UVTransform")
+        if t.size == 9 and np.all(np.isfinite(t)):
+            uvt = t.reshape(3, 3)
+    except ValueError:
+        pass  # an unreadable UVTransform tiles nothing: the UVs are used as written
+    return FrontMaterial(uid, rgb, str(m.get("texture") or ""), str(m.get("jid") or ""), uvt,
+                         str(m.get("normaltexture") or ""), alpha)
+
+
+def _mesh(m: dict[str, Any], uid: str) -> FrontMesh:
+    """One mesh entry; ValueError saying what makes it unusable."""
+    xyz = _floats(m.get("xyz"), "xyz")
     if xyz.size == 0 or xyz.size % 3:
-        raise scene_error(where, f"{at}: 'xyz' holds {xyz.size} numbers, expected a positive multiple of 3")
+        raise ValueError(f"'xyz' holds {xyz.size} numbers, expected a positive multiple of 3")
+    if not np.all(np.isfinite(xyz)):
+        raise ValueError(f"'xyz' holds {int(np.sum(~np.isfinite(xyz)))} non-finite coordinates")
     v = xyz.reshape(-1, 3)
-    try:
-        faces = np.asarray(m.get("faces") or [], np.int64).reshape(-1)
-    except (TypeError, ValueError):
-        raise scene_error(where, f"{at}: 'faces' must be integer vertex indices") from None
-    if faces.size == 0 or faces.size % 3:
-        raise scene_error(where, f"{at}: 'faces' holds {faces.size} indices, expected triangles (a multiple of 3)")
+    f = _floats(m.get("faces"), "faces")
+    if f.size == 0 or f.size % 3:
+        raise ValueError(f"'faces' holds {f.size} indices, expected triangles (a multiple of 3)")
+    if not np.all(np.isfinite(f)) or not np.all(f == np.round(f)):
+        raise ValueError("'faces' must be integer vertex indices")
+    faces = f.astype(np.int64)
     if faces.min() < 0 or faces.max() >= len(v):
-        raise scene_error(where, f"{at}: face index out of range [{faces.min()}, {faces.max()}] for {len(v)} vertices")
+        raise ValueError(f"face index out of range [{faces.min()}, {faces.max()}] for {len(v)} vertices")
     normals = uvs = None
-    raw_n = m.get("normal")
-    if isinstance(raw_n, list) and len(raw_n) == v.size and all(isinstance(x, (int, float)) for x in raw_n):
-        normals = np.asarray(raw_n, np.float64).reshape(-1, 3)
+    try:
+        n = _floats(m.get("normal"), "normal")
+        if n.size == v.size and np.all(np.isfinite(n)):
+            normals = n.reshape(-1, 3)
+    except ValueError:
+        pass  # untrusted anyway
     raw_uv = m.get("uv")
     # Some published meshes carry no UVs or nulls in them: such a mesh keeps its colour only.
-    if isinstance(raw_uv, list) and len(raw_uv) == 2 * len(v) and all(isinstance(x, (int, float)) for x in raw_uv):
-        uvs = np.asarray(raw_uv, np.float64).reshape(-1, 2)
+    if isinstance(raw_uv, list) and len(raw_uv) == 2 * len(v) and all(x is not None for x in raw_uv):
+        try:
+            uv = _floats(raw_uv, "uv")
+            uvs = uv.reshape(-1, 2) if np.all(np.isfinite(uv)) else None
+        except ValueError:
+            uvs = None
     material = m.get("material")
     return FrontMesh(uid, str(m.get("type") or "").strip(), str(material) if material else None, v,
                      faces.reshape(-1, 3), normals, uvs)

@@ -5,13 +5,32 @@ kept with room -1); every furniture placement becomes one shape per model part (
 emitting faces a shape of their own, label "light"). Rooms: the house's ``scene.room[]`` in
 order, named by their ``instanceid``, typed by ``type`` (in ``meta["room_types"]``), boxed by
 their Floor meshes across and up to their Ceiling meshes (their other meshes where these are
-absent). A furniture entry the house marks ``valid: false`` (not published) is left out and
-counted (``meta["unpublished"]``).
+absent).
 
-What is missing or unreadable — a model folder, ``raw_model.obj``, ``texture.png``, a category,
-a mesh texture, a child whose ``ref`` resolves to nothing — fails the house with a one-line reason
-naming the file (``missing = "fail"``), or with ``missing = "skip"`` drops the object (a mesh
-texture: keeps the mesh's colour) and records the reason in ``meta["skipped"]``.
+What real files hold, and what the record makes of it (docs/scenes.md):
+- furniture entries without ``valid: true`` are unpublished models: left out and counted
+  (``meta["unpublished"]``), never an error;
+- house meshes get no shading normals (the file's are not normals): their winding is set from
+  what they are (``orient``: floors up, ceilings down, walls into their room, reveals into
+  their opening); ``meta["facing"]`` counts the faces turned and the file normals that
+  disagreed;
+- openings (``openings``): Window / Door / Hole / Pocket meshes are solid reveals, a Window
+  also a portal across the opening; BayWindow meshes keep their frames, boards and header and
+  leave only their panes open;
+- models in centimetres are scaled to metres (``units``; ``meta["scaled_models"]``);
+- materials: ``UVTransform`` scales the UVs, a texture is looked up by the material's ``jid``
+  (then by its URL's folder), colours stand where there is none, glass parts of furniture are
+  thin glass, normal maps are dropped and listed (``meta["dropped_maps"]``);
+- lamps: a lamp reaching above the ceiling over it is lowered to sit under it
+  (``meta["lamps"]``: per lamp the rule that chose its emitting faces and how far it moved);
+- a placement whose box leaves the house's envelope by more than ``ENVELOPE_M`` is dropped and
+  listed (``meta["outside"]``).
+
+What is missing or broken — a model folder, ``raw_model.obj``, ``texture.png``, a category,
+a mesh texture, a mesh entry without usable geometry, a child whose ``ref`` resolves to
+nothing — fails the house with a one-line reason naming the house, the entry and the file
+(``missing = "fail"``), or with ``missing = "skip"`` drops that object alone (a mesh texture:
+keeps the mesh's colour) and records the reason in ``meta["skipped"]``.
 """
 
 from __future__ import annotations
@@ -22,21 +41,30 @@ from typing import Any
 
 import numpy as np
 
+from svlight.scenes.labels import name_tokens
 from svlight.scenes.meshfile.source_materials import load_texture
 from svlight.scenes.record import Material, Room, SceneError, SceneRecord, Shape, Texture, srgb_to_linear
 from svlight.scenes.threedfront.catalogue import (
     Category, ModelPart, model_texture, read_model, read_model_info)
-from svlight.scenes.threedfront.house_json import FrontChild, FrontHouse, FrontMesh, FrontRoom, parse_house
+from svlight.scenes.threedfront.house_json import (
+    FrontChild, FrontFurniture, FrontHouse, FrontMaterial, FrontMesh, FrontRoom, parse_house)
 from svlight.scenes.threedfront.labels import furniture_label, mesh_label
 from svlight.scenes.threedfront.lamps import emitting_faces, is_lamp
-from svlight.scenes.threedfront.transform import flips_winding, place_normals, place_points
+from svlight.scenes.threedfront.openings import BAY_TYPE, PORTAL_TYPES, REVEAL_TYPES, bay_panes, opening_portal
+from svlight.scenes.threedfront.orient import Footprint, ceiling_over, face_normals, orient_faces
+from svlight.scenes.threedfront.transform import flips_winding, place_points
+from svlight.scenes.threedfront.units import model_scale
 from svlight.scenes.validate import scene_error
 
 # Bump when the same files give another record.
-LOADER_VERSION = 1
+LOADER_VERSION = 2
 MISSING_POLICIES = ("fail", "skip")
 TEXTURE_NAMES = ("texture.png", "texture.jpg")
+ENVELOPE_M = 0.5  # a placement may reach this far past the house's floors, walls and ceilings
+LAMP_GAP_M = 0.01  # a lowered lamp's top sits this far under its ceiling
+GLASS_WORDS = frozenset({"glass", "glazing", "transparent"})  # furniture parts rendered as thin glass
 _MESH_GREY = (0.5, 0.5, 0.5)  # a mesh without a material
+_CLEAR = Material(kind="thin_dielectric", base_color=(1.0, 1.0, 1.0), roughness=0.0, name="glass")
 
 
 @dataclass(frozen=True)
@@ -59,6 +87,14 @@ class FrontOptions:
 
 
 @dataclass
+class _Model:
+    parts: list[ModelPart]
+    texture: str | None
+    scale: float  # to metres
+    scale_reason: str
+
+
+@dataclass
 class _Build:
     house: FrontHouse
     opts: FrontOptions
@@ -68,10 +104,14 @@ class _Build:
     skipped: list[str] = field(default_factory=list)
     lamps: list[dict[str, Any]] = field(default_factory=list)
     notes: set[str] = field(default_factory=set)
-    models: dict[str, tuple[list[ModelPart], str | None]] = field(default_factory=dict)
+    models: dict[str, _Model] = field(default_factory=dict)
     failed: dict[str, tuple[str, str]] = field(default_factory=dict)  # jid -> (file, reason)
     mesh_textures: dict[str, str] = field(default_factory=dict)  # file -> texture key
     names: set[str] = field(default_factory=set)
+    facing: dict[str, int] = field(default_factory=dict)
+    dropped_maps: set[str] = field(default_factory=set)
+    outside: list[str] = field(default_factory=list)
+    glass_parts: int = 0
 
     def missing(self, path: str, reason: str) -> None:
         """Fail the house, or record the skip, per the missing policy."""
@@ -85,6 +125,18 @@ class _Build:
             name, k = f"{base}_{k}", k + 1
         self.names.add(name)
         return name
+
+    def count(self, key: str, n: int) -> None:
+        self.facing[key] = self.facing.get(key, 0) + int(n)
+
+
+@dataclass
+class _RoomGeometry:
+    """What the furniture pass needs of a room: its floor seen from above, its floor and ceiling."""
+
+    footprint: Footprint
+    floor_y: float | None
+    ceiling: list[tuple[np.ndarray, np.ndarray]]  # placed Ceiling meshes (vertices, faces)
 
 
 def future_folder(opts: FrontOptions, house_path: Path) -> Path:
@@ -105,31 +157,47 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
     house = parse_house(path)
     future = future_folder(opts, house.path)
     b = _Build(house, opts, read_model_info(future) if categories is None else categories)
+    where = str(house.path)
+    for reason in house.bad_meshes.values():  # each broken mesh fails or skips alone
+        b.missing(where, f"house {house.uid}: {reason}")
+    # Meshes first: the rooms' floors and ceilings decide where furniture and lamps may go.
+    geometry = {r.index: _room_geometry(house, r) for r in house.rooms}
+    everywhere = Footprint(np.concatenate([g.footprint.tris for g in geometry.values()])
+                           if geometry else np.zeros((0, 3, 2)))
     placed: set[str] = set()
+    furniture: list[tuple[FrontRoom, FrontChild, FrontFurniture]] = []
     unpublished = 0
     for room in house.rooms:
         for child in room.children:
             if child.ref in house.meshes:
                 placed.add(child.ref)
-                _add_mesh(b, house.meshes[child.ref], child, room.index, room.name)
+                _add_mesh(b, house.meshes[child.ref], child, room.index, room.name, geometry[room.index])
+            elif child.ref in house.bad_meshes:
+                continue  # already reported
             elif child.ref in house.furniture:
                 f = house.furniture[child.ref]
                 if not f.valid:
                     unpublished += 1
                     continue
-                _add_furniture(b, future, f.jid, f.category, child, room)
+                furniture.append((room, child, f))
             else:
-                b.missing(str(house.path), f"{room.name} child {child.instance}: ref {child.ref} names no furniture "
-                                           "or mesh entry")
+                b.missing(where, f"house {house.uid}: {room.name} child {child.instance}: ref {child.ref} names no "
+                                 "furniture or mesh entry")
     for uid, mesh in house.meshes.items():
         if uid not in placed:
-            _add_mesh(b, mesh, None, -1, "house")
+            _add_mesh(b, mesh, None, -1, "house", _RoomGeometry(everywhere, None, []))
+    envelope = _envelope(b.shapes)
+    for room, child, f in furniture:
+        _add_furniture(b, future, f, child, room, geometry[room.index], envelope)
     rooms, types = _rooms(house.rooms, b.shapes)
     meta: dict[str, Any] = {
         "house_file": str(house.path), "future_path": str(future), "loader_version": LOADER_VERSION,
         "room_types": types, "lamps": b.lamps, "skipped": b.skipped,
         "skipped_count": len(b.skipped), "unpublished": unpublished, "missing_policy": opts.missing,
         "unit_hint": "3D-FRONT files are in metres: check the house file",
+        "facing": dict(sorted(b.facing.items())), "scaled_models": sorted(
+            {jid: m.scale_reason for jid, m in b.models.items() if m.scale != 1.0}.items()),
+        "dropped_maps": sorted(b.dropped_maps), "outside": b.outside, "glass_parts": b.glass_parts,
     }
     if b.notes:
         meta["notes"] = sorted(b.notes)
@@ -140,31 +208,60 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
 
 
 # -- meshes of the house file -------------------------------------------------------------
-def mesh_texture_file(texture_path: str, url: str) -> Path | None:
-    """``<texture_path>/<the URL's last folder>/texture.png`` (or .jpg); None when ``texture_path`` is empty."""
+def _child_transform(child: FrontChild | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if child is None:
+        return np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), np.ones(3)
+    return child.pos, child.rot, child.scale
+
+
+def _room_geometry(house: FrontHouse, room: FrontRoom) -> _RoomGeometry:
+    floors, ceilings = [], []
+    for c in room.children:
+        mesh = house.meshes.get(c.ref)
+        if mesh is None:
+            continue
+        label = mesh_label(mesh.type)
+        if label in ("floor", "ceiling"):
+            v = place_points(mesh.vertices, *_child_transform(c))
+            (floors if label == "floor" else ceilings).append((v, mesh.faces))
+    floor_y = min(float(v[:, 1].min()) for v, _ in floors) if floors else None
+    return _RoomGeometry(Footprint.of_floors(floors), floor_y, ceilings)
+
+
+def mesh_texture_file(texture_path: str, url: str, jid: str = "") -> Path | None:
+    """``<texture_path>/<material jid>/texture.png`` (or .jpg), else the URL's last folder; None without a folder.
+
+    The toolbox names a mesh texture's folder by the material's ``jid``, BlenderProc by the
+    folder of its URL; in the published download both are the same id where both are given.
+    """
     if not texture_path:
         return None
     parts = [p for p in url.replace("\\", "/").split("/") if p]
-    folder = Path(texture_path) / (parts[-2] if len(parts) >= 2 else (parts[0] if parts else "_"))
-    for name in TEXTURE_NAMES:
-        if (folder / name).is_file():
-            return folder / name
-    return folder / TEXTURE_NAMES[0]
+    folders = [jid] if jid else []
+    folders.append(parts[-2] if len(parts) >= 2 else (parts[0] if parts else "_"))
+    for folder in folders:
+        for name in TEXTURE_NAMES:
+            if (Path(texture_path) / folder / name).is_file():
+                return Path(texture_path) / folder / name
+    return Path(texture_path) / folders[0] / TEXTURE_NAMES[0]
 
 
-def _mesh_material(b: _Build, mesh: FrontMesh) -> Material:
+def _mesh_material(b: _Build, mesh: FrontMesh) -> tuple[Material, FrontMaterial | None]:
     m = b.house.materials.get(mesh.material or "")
     if m is None:
-        return Material(kind="diffuse", base_color=_MESH_GREY, name=mesh.type)
+        return Material(kind="diffuse", base_color=_MESH_GREY, name=mesh.type), None
     colour = tuple(float(x) for x in srgb_to_linear(np.clip(np.asarray(m.color) / 255.0, 0.0, 1.0))) \
         if m.color is not None else _MESH_GREY
+    if m.normal_texture:
+        b.dropped_maps.add(f"material {m.uid}: normal map {m.normal_texture}")
     texture = None
     if m.texture_url:
-        file = mesh_texture_file(b.opts.texture_path, m.texture_url)
+        file = mesh_texture_file(b.opts.texture_path, m.texture_url, m.jid)
         if file is None:
             b.notes.add("mesh textures not read: scenes.threedfront.texture_path is empty (colours only)")
         elif not file.is_file():
-            b.missing(str(file), f"3D-FRONT texture of material {m.uid} not found")
+            b.missing(str(file), f"house {b.house.uid}: 3D-FRONT texture of material {m.uid} not found "
+                                 f"(mesh {mesh.uid})")
         else:
             try:
                 if str(file) not in b.mesh_textures:  # floors and walls share a few textures: decode once
@@ -172,21 +269,102 @@ def _mesh_material(b: _Build, mesh: FrontMesh) -> Material:
                 texture, colour = b.mesh_textures[str(file)], (1.0, 1.0, 1.0)
             except SceneError as exc:
                 b.missing(*str(exc).split(": ", 1))
-    return Material(kind="diffuse", base_color=colour, base_color_texture=texture, name=f"{mesh.type}:{m.uid}")
+    return Material(kind="diffuse", base_color=colour, base_color_texture=texture, name=f"{mesh.type}:{m.uid}"), m
 
 
-def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, room_name: str) -> None:
-    pos, rot, scale = (child.pos, child.rot, child.scale) if child else (np.zeros(3), np.array([0, 0, 0, 1.0]),
-                                                                         np.ones(3))
+def _mesh_uvs(mesh: FrontMesh, m: FrontMaterial | None) -> np.ndarray | None:
+    """The mesh's UVs with its material's UVTransform applied (its 2x2 part, as the toolbox applies it)."""
+    if mesh.uvs is None:
+        return None
+    if m is None or m.uv_transform is None:
+        return mesh.uvs
+    return mesh.uvs @ m.uv_transform[:2, :2].T
+
+
+def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, room_name: str,
+              geometry: _RoomGeometry) -> None:
+    pos, rot, scale = _child_transform(child)
     label = mesh_label(mesh.type)
-    material = _mesh_material(b, mesh)
-    uvs = mesh.uvs
+    material, front_material = _mesh_material(b, mesh)
+    uvs = _mesh_uvs(mesh, front_material)
     if material.base_color_texture is not None and uvs is None:
         mean = b.textures[material.base_color_texture].linear_mean()
         material = Material(kind="diffuse", base_color=mean, name=material.name)
     emission = (b.opts.lamp_radiance,) * 3 if label == "light" else (0.0, 0.0, 0.0)
-    _append(b, f"{room_name}/{mesh.type or 'mesh'}/{mesh.uid}", label, room, mesh.vertices, mesh.faces, mesh.normals,
-            uvs, material, emission, pos, rot, scale)
+    v = place_points(mesh.vertices, pos, rot, scale)
+    _count_file_normals(b, mesh, v)
+    name = f"{room_name}/{mesh.type or 'mesh'}/{mesh.uid}"
+    if mesh.type == BAY_TYPE:
+        pane = bay_panes(v, mesh.faces)
+        if pane.any():
+            _append_placed(b, f"{name}/pane", "window", room, v, mesh.faces[pane], None, None, (0.0,) * 3)
+            b.count("bay_pane_faces", int(pane.sum()))
+        faces = mesh.faces[~pane]
+        if len(faces):
+            faces, flipped = orient_faces(v, faces, "into_room", geometry.footprint, _height(geometry, v))
+            b.count("flipped_wall", flipped)
+            _append_placed(b, name, "wall", room, v, faces, uvs, material, emission)
+        return
+    if mesh.type in REVEAL_TYPES:
+        faces, flipped = orient_faces(v, mesh.faces, "inward")
+        b.count("flipped_reveal", flipped)
+        _append_placed(b, name, label, room, v, faces, uvs, material, emission)
+        portal = opening_portal(v, mesh.faces) if mesh.type in PORTAL_TYPES else None
+        if portal is not None:
+            _append_placed(b, f"{name}/opening", "window", room, portal[0], portal[1], None, None, (0.0,) * 3)
+        return
+    rule = {"floor": "up", "ceiling": "down"}.get(label, "into_room")
+    faces, flipped = orient_faces(v, mesh.faces, rule, geometry.footprint, _height(geometry, v),
+                                  outward=mesh.type == "WallOuter")
+    b.count(f"flipped_{label}", flipped)
+    _append_placed(b, name, label, room, v, faces, uvs, material, emission)
+
+
+def _height(geometry: _RoomGeometry, v: np.ndarray) -> tuple[float, float]:
+    lo = geometry.floor_y if geometry.floor_y is not None else float(v[:, 1].min())
+    tops = [float(cv[:, 1].max()) for cv, _ in geometry.ceiling]
+    return lo, max(tops) if tops else float(v[:, 1].max())
+
+
+def _count_file_normals(b: _Build, mesh: FrontMesh, v: np.ndarray) -> None:
+    """How many faces the file's normals contradict (its vertex normals averaged per face)."""
+    if mesh.normals is None or mesh.type not in ("Floor", "Ceiling"):
+        return
+    n, area = face_normals(v, mesh.faces)
+    want = 1.0 if mesh.type == "Floor" else -1.0
+    given = mesh.normals[mesh.faces].mean(axis=1)
+    ok = area > 0
+    b.count(f"file_normals_{mesh.type.lower()}_faces", int(ok.sum()))
+    b.count(f"file_normals_{mesh.type.lower()}_agree", int(np.sum(ok & (given[:, 1] * want > 0)
+                                                                      & (np.einsum("ij,ij->i", given, n) > 0))))
+
+
+def _append_placed(b: _Build, name: str, label: str, room: int, v: np.ndarray, faces: np.ndarray,
+                   uvs: np.ndarray | None, material: Material | None, emission: tuple[float, ...]) -> Shape:
+    """A shape of world-space vertices (the faces' own), no shading normals."""
+    f = np.asarray(faces, np.int64)
+    used = np.unique(f)
+    remap = np.full(len(v), -1, np.int64)
+    remap[used] = np.arange(len(used))
+    reflectance = np.asarray(material.base_color if material else _MESH_GREY, np.float64)
+    if material is not None and material.base_color_texture is not None:
+        reflectance = reflectance * np.asarray(b.textures[material.base_color_texture].linear_mean())
+    shape = Shape(name=b.unique(name), label=label, vertices=np.asarray(v, np.float64)[used].astype(np.float32),
+                  faces=remap[f].astype(np.int32),
+                  reflectance=tuple(float(x) for x in np.clip(reflectance, 0.0, 1.0)),  # type: ignore[arg-type]
+                  emission=tuple(float(x) for x in emission),  # type: ignore[arg-type]
+                  room=room, normals=None, uvs=None if uvs is None else np.asarray(uvs, np.float32)[used],
+                  material=material, emitter_two_sided=max(emission) > 0)
+    b.shapes.append(shape)
+    return shape
+
+
+def _envelope(shapes: list[Shape]) -> tuple[np.ndarray, np.ndarray] | None:
+    pts = [s.vertices for s in shapes if s.label in ("floor", "ceiling", "wall") and len(s.vertices)]
+    if not pts:
+        return None
+    allv = np.concatenate(pts).astype(np.float64)
+    return allv.min(axis=0), allv.max(axis=0)
 
 
 # -- furniture ----------------------------------------------------------------------------
@@ -195,8 +373,9 @@ def _category(b: _Build, jid: str, own: str | None) -> str | None:
     return c.text if c is not None else own
 
 
-def _model(b: _Build, future: Path, jid: str) -> tuple[list[ModelPart], str | None] | None:
-    """Parts and texture key of a model (read once per house); None when it is missing (each placement counts)."""
+def _model(b: _Build, future: Path, f: FrontFurniture) -> _Model | None:
+    """Parts (in metres), texture key and units of a model, read once per house; None when missing."""
+    jid = f.jid
     if jid in b.failed:
         b.missing(*b.failed[jid])
         return None
@@ -205,76 +384,78 @@ def _model(b: _Build, future: Path, jid: str) -> tuple[list[ModelPart], str | No
     tex_path = model_texture(future, jid)
     try:
         parts = read_model(future, jid)
+        bad = [p.name for p in parts if not np.all(np.isfinite(p.vertices))]
+        if bad:
+            raise scene_error(str(future / jid / "raw_model.obj"), f"non-finite vertices in part {bad[0]}")
         if not tex_path.is_file():
-            raise scene_error(str(tex_path), f"3D-FUTURE model texture not found (furniture jid {jid})")
+            raise scene_error(str(tex_path), "3D-FUTURE model texture not found")
         key = load_texture(tex_path, b.textures).key
     except SceneError as exc:
         path, reason = str(exc).split(": ", 1)
+        reason = f"house {b.house.uid}: furniture {f.uid} (jid {jid}): {reason}"
         b.failed[jid] = (path, reason)
         b.missing(path, reason)
         return None
-    b.models[jid] = (parts, key)
+    allv = np.concatenate([p.vertices for p in parts]) if parts else np.zeros((0, 3))
+    factor, why = model_scale(np.ptp(allv, axis=0) if len(allv) else np.zeros(3), f.bbox)
+    if factor != 1.0:
+        parts = [ModelPart(p.name, p.vertices * factor, p.faces, p.uvs, p.normals) for p in parts]
+    b.models[jid] = _Model(parts, key, factor, why)
     return b.models[jid]
 
 
-def _add_furniture(b: _Build, future: Path, jid: str, own_category: str | None, child: FrontChild,
-                   room: FrontRoom) -> None:
-    category = _category(b, jid, own_category)
+def _add_furniture(b: _Build, future: Path, f: FrontFurniture, child: FrontChild, room: FrontRoom,
+                   geometry: _RoomGeometry, envelope: tuple[np.ndarray, np.ndarray] | None) -> None:
+    jid = f.jid
+    category = _category(b, jid, f.category)
     if category is None:
-        b.missing(str(future / "model_info.json"), f"no category for model {jid} (not in model_info.json, none in "
-                                                  "the house file)")
+        b.missing(str(future / "model_info.json"), f"house {b.house.uid}: furniture {f.uid}: no category for model "
+                                                  f"{jid} (not in model_info.json, none in the house file)")
         return
-    model = _model(b, future, jid)
+    model = _model(b, future, f)
     if model is None:
         return
-    parts, tex = model
+    parts, tex = model.parts, model.texture
+    name = f"{room.name}/{child.instance}"
+    placed = [place_points(p.vertices, child.pos, child.rot, child.scale) for p in parts]
+    allv = np.concatenate(placed) if placed else np.zeros((0, 3))
     lamp = is_lamp(category)
+    lowered = 0.0
+    if lamp and len(allv):  # real lamps reach up to 0.5 m through their ceiling: hang them under it
+        ceiling = ceiling_over(geometry.ceiling, 0.5 * (allv.min(0) + allv.max(0))[[0, 2]])
+        if ceiling is not None and allv[:, 1].max() > ceiling + 1e-6:  # touching it is fine
+            lowered = float(allv[:, 1].max() - (ceiling - LAMP_GAP_M))
+            placed = [v - np.array([0.0, lowered, 0.0]) for v in placed]
+            allv = allv - np.array([0.0, lowered, 0.0])
+    if envelope is not None and len(allv) and (np.any(allv.min(0) < envelope[0] - ENVELOPE_M)
+                                               or np.any(allv.max(0) > envelope[1] + ENVELOPE_M)):
+        b.outside.append(f"{name} (furniture {f.uid}, jid {jid}): box {np.round(allv.min(0), 2).tolist()}.."
+                         f"{np.round(allv.max(0), 2).tolist()} leaves the house's envelope by over {ENVELOPE_M} m")
+        return
     masks, rule = emitting_faces(parts, category) if lamp else ([np.zeros(len(p.faces), bool) for p in parts], "")
     base = furniture_label(category)
-    name = f"{room.name}/{child.instance}"
     material = Material(kind="diffuse", base_color=(1.0, 1.0, 1.0), base_color_texture=tex, name=f"{jid}:texture")
+    flip = flips_winding(child.scale)
     n_emit = 0
-    for part, mask in zip(parts, masks):
+    for part, world, mask in zip(parts, placed, masks):
+        glass = not lamp and bool(GLASS_WORDS & set(name_tokens(part.name)))
+        b.glass_parts += int(glass)
         for emits, faces in ((True, part.faces[mask]), (False, part.faces[~mask])):
             if len(faces) == 0:
                 continue
-            used = np.unique(faces)
-            remap = np.full(len(part.vertices), -1, np.int64)
-            remap[used] = np.arange(len(used))
-            uvs = part.uvs[used] if part.uvs is not None else None
-            mat = material
-            if uvs is None:
+            if flip:
+                faces = faces[:, ::-1]
+            mat = _CLEAR if glass else material
+            uvs = None if glass else part.uvs
+            if not glass and uvs is None:
                 mat = Material(kind="diffuse", base_color=b.textures[tex].linear_mean(), name=material.name)
             emission = (b.opts.lamp_radiance,) * 3 if emits else (0.0, 0.0, 0.0)
-            shape = _append(b, f"{name}/{part.name}" + ("/light" if emits else ""), "light" if emits else base,
-                            room.index, part.vertices[used], remap[faces],
-                            part.normals[used] if part.normals is not None else None, uvs, mat, emission,
-                            child.pos, child.rot, child.scale, category=category)
-            n_emit += int(emits and shape is not None)
+            _append_placed(b, f"{name}/{part.name}" + ("/light" if emits else ""), "light" if emits else base,
+                           room.index, world, faces, uvs, mat, emission)
+            n_emit += int(emits)
     if lamp:
-        b.lamps.append({"name": name, "jid": jid, "category": category, "rule": rule, "emitters": n_emit})
-
-
-def _append(b: _Build, name: str, label: str, room: int, vertices: np.ndarray, faces: np.ndarray,
-            normals: np.ndarray | None, uvs: np.ndarray | None, material: Material,
-            emission: tuple[float, float, float], pos: np.ndarray, rot: np.ndarray, scale: np.ndarray,
-            category: str | None = None) -> Shape | None:
-    v = place_points(vertices, pos, rot, scale)
-    f = np.asarray(faces, np.int64)
-    if flips_winding(scale):
-        f = f[:, ::-1]
-    n = place_normals(normals, rot, scale) if normals is not None else None
-    reflectance = np.asarray(material.base_color, np.float64)
-    if material.base_color_texture is not None:
-        reflectance = reflectance * np.asarray(b.textures[material.base_color_texture].linear_mean())
-    shape = Shape(name=b.unique(name), label=label, vertices=v.astype(np.float32), faces=f.astype(np.int32),
-                  reflectance=tuple(float(x) for x in np.clip(reflectance, 0.0, 1.0)),  # type: ignore[arg-type]
-                  emission=tuple(float(x) for x in emission),  # type: ignore[arg-type]
-                  room=room, normals=None if n is None else n.astype(np.float32),
-                  uvs=None if uvs is None else np.asarray(uvs, np.float32), material=material,
-                  emitter_two_sided=max(emission) > 0)
-    b.shapes.append(shape)
-    return shape
+        b.lamps.append({"name": name, "jid": jid, "category": category, "rule": rule, "emitters": n_emit,
+                        "lowered_m": round(lowered, 4)})
 
 
 # -- rooms --------------------------------------------------------------------------------

@@ -2,9 +2,10 @@
 
 Mesh types: Floor -> floor; Ceiling (and its customised variants) -> ceiling; walls, their
 tops, fronts and backs, baseboards, pockets, slab sides, beams, columns, flues -> wall; Window,
-BayWindow -> window (left out of the render: the outdoor panorama shines through the wall's
-hole); Door -> door; LightBand -> light (an emitter strip); any other type by the words of
-its name (``svlight.scenes.labels``), else "other".
+Hole and BayWindow -> wall too: in real files they are the reveals, sills, boards and frames
+around an opening the wall is already cut for (``openings`` adds the pane the renderer leaves
+open, label "window"); Door -> door (its reveals); LightBand -> light (an emitter strip); any
+other type by the words of its name (``svlight.scenes.labels``), else "other".
 Furniture: lamps' emitting faces -> light, categories naming a door -> door, all else -> furniture.
 """
 
@@ -17,8 +18,9 @@ MESH_TYPES: dict[str, str] = {
     "Ceiling": "ceiling",
     **dict.fromkeys(("WallInner", "WallOuter", "WallTop", "WallBottom", "Front", "Back", "Baseboard", "Pocket",
                      "SlabSide", "Beam", "Column", "Flue", "Cornice"), "wall"),
-    "Window": "window",
-    "BayWindow": "window",
+    "Window": "wall",
+    "BayWindow": "wall",
+    "Hole": "wall",
     "Door": "door",
     "LightBand": "light",
 }

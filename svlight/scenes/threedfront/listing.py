@@ -76,8 +76,8 @@ def house_digest(path: Path, opts: FrontOptions, categories: dict[str, Category]
         if future is not None:
             for file in (model_obj(future, jid), model_texture(future, jid)):
                 _update(h, _file_digest(file, cache).encode())
-    for url in sorted({m.texture_url for m in house.materials.values() if m.texture_url}):
-        file = mesh_texture_file(opts.texture_path, url)
+    for url, tex_jid in sorted({(m.texture_url, m.jid) for m in house.materials.values() if m.texture_url}):
+        file = mesh_texture_file(opts.texture_path, url, tex_jid)
         if file is not None:
             _update(h, _file_digest(file, cache).encode())
     return house_uid(data, path), h.hexdigest()
