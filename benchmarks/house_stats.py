@@ -7,6 +7,10 @@ for the median image luminance. Prints the per-source figures and writes an HTML
 histograms.
 
     python benchmarks/house_stats.py [--houses 50] [--preset paper | --config build.toml] [--out house_stats]
+                                     [--beside-procedural N]
+
+``--beside-procedural N`` (with ``--config``): also N procedural houses of ``--preset``, so the
+config's houses (e.g. real 3D-FRONT ones) and the procedural homes sit in the same report.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ def main() -> None:
     ap.add_argument("--no-luminance", action="store_true")
     ap.add_argument("--luminance-width", type=int, default=48)
     ap.add_argument("--luminance-spp", type=int, default=16)
+    ap.add_argument("--beside-procedural", type=int, default=0, help="with --config: N procedural houses too")
     args = ap.parse_args()
     if args.config:
         cfg = load_config(args.config)
@@ -38,6 +43,10 @@ def main() -> None:
     lum = None if args.no_luminance else (args.luminance_width, args.luminance_spp)
     t0 = time.perf_counter()
     stats, errors = collect(cfg, lum, limit=args.houses)
+    if args.config and args.beside_procedural:
+        homes = preset_config(args.preset, {"scenes": {"source": "procedural", "n_houses": args.beside_procedural}})
+        more, more_errors = collect(homes, lum, limit=args.beside_procedural)
+        stats, errors = stats + more, errors + more_errors
     print(f"{len(stats)} houses in {time.perf_counter() - t0:.0f} s; {len(errors)} failed to load")
     for e in errors:
         print("  ", e)

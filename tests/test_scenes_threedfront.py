@@ -454,3 +454,32 @@ def test_house_file_categories_stand_in_for_model_info(tmp_path: Path) -> None:
     assert [m["category"] for m in rec.meta["lamps"]] == ["floor lamp"]
     assert rec.meta["skipped_count"] == 3  # the pendant, the ceiling lamp and the table have no words of their own
     assert any("no category for model pendant-0003" in r for r in rec.meta["skipped"])
+
+
+def test_real_3dfuture_models_when_fetched() -> None:
+    """The six real models the 3D-FUTURE toolbox publishes (scripts/fetch_3dfront_samples.sh; not committed)."""
+    import os
+
+    from svlight.scenes.threedfront.catalogue import read_model
+    from svlight.scenes.threedfront.units import model_scale
+
+    root = os.environ.get("SVLIGHT_3DFRONT_SAMPLES", "")
+    future = Path(root) / "3D-FUTURE-model"
+    if not root or not (future / "598194f0-6b03-4e15-a76a-683b43a55f09").is_dir():
+        pytest.skip("set SVLIGHT_3DFRONT_SAMPLES to the folder scripts/fetch_3dfront_samples.sh wrote")
+    table = json.loads((future / "model_info_toolbox.json").read_text())
+    scaled = {}
+    real = ("0e0c9349-3e73-4623-bee0-feb9cab75dd8", "1c992756-170b-4f94-aaac-788c02cfb649",
+            "598194f0-6b03-4e15-a76a-683b43a55f09", "79c5f514-a006-4e6d-a66f-8d4009cdedfb",
+            "84e2d46f-02fd-4503-99b4-d8abf7f6ea8b", "d3eb636c-fd8e-4fcb-a102-49812171f23a")
+    for d in (future / jid for jid in real):
+        parts = read_model(future, d.name)
+        v = np.concatenate([p.vertices for p in parts])
+        assert np.isfinite(v).all() and all(p.uvs is not None for p in parts)
+        box = (table.get(d.name) or {}).get("boundingBox")
+        size = None if box is None else (box["xLen"] / 100, box["zLen"] / 100, box["yLen"] / 100)
+        scaled[d.name[:8]] = model_scale(np.ptp(v, axis=0), size)[0]
+    assert scaled == {"0e0c9349": 1.0, "1c992756": 1.0, "598194f0": 0.01, "79c5f514": 1.0, "84e2d46f": 1.0,
+                      "d3eb636c": 1.0}
+    glass = [p.name for p in read_model(future, "d3eb636c-fd8e-4fcb-a102-49812171f23a")]
+    assert "glass_001" in glass

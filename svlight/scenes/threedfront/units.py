@@ -32,5 +32,5 @@ def model_scale(extent: np.ndarray, expected_m: tuple[float, float, float] | Non
             return 1.0 / CM_RATIO, f"centimetres: extent {size:.3g} is {ratio:.0f}x the entry's size"
         return 1.0, ""
     if size > MAX_OBJECT_M:
-        return 1.0 / CM_RATIO, f"centimetres: extent {size:.3g} > {MAX_OBJECT_M:g} m, no size to compare"
+        return 1.0 / CM_RATIO, f"centimetres: extent {size:.3g} (> {MAX_OBJECT_M:g} as metres), no size to compare"
     return 1.0, ""

@@ -1,0 +1,127 @@
+"""Sample 3D-FRONT houses furnished with the real 3D-FUTURE models the dataset's tool repositories publish.
+
+``scripts/fetch_3dfront_samples.sh`` copies six real ``raw_model.obj`` files (3D-FUTURE-ToolBox)
+and the toolbox's model table into ``--samples`` (default /work/data/3dfront). No public
+repository publishes 3D-FRONT house files, so this script writes two houses in the house-file
+schema with the quirks of real ones (the layout of ``tests/threedfront_fixtures.py``: unpublished
+door / window entries without ``valid``, bogus normals, reveals, a bay window, numeric strings,
+UVTransform, a lamp through the ceiling) and places the real models in them where the fixture
+has furniture: a 2.08 m model where its sofa stands, the glass table (``glass_001`` group),
+the centimetre frame ``598194f0-...`` (no size in the toolbox table: found by its size alone),
+and three smaller models in the bedroom (sizes, where the table has them, as the entries'
+``bbox``). The toolbox publishes no textures: each real model gets a uniform grey stand-in
+``texture.png``; the lamps are the fixture's. Also writes ``build.toml`` (source = "3dfront"
+at CPU-sized renders: give ``--full`` for the default sizes). Prints, per house, the figures
+issue 17 asks for (entries, unpublished, centimetre models scaled, facing fractions, lamps).
+
+    scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone>
+    python benchmarks/threedfront_samples.py [--samples /work/data/3dfront] [--full]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from threedfront_fixtures import house_json, write_front_dataset  # noqa: E402
+from svlight.scenes.threedfront import load_front_house  # noqa: E402
+from svlight.scenes.threedfront.checks import house_checks  # noqa: E402
+
+SOFA_SIZED = "79c5f514-a006-4e6d-a66f-8d4009cdedfb"  # 2.08 x 0.83 x 0.75 m
+GLASS_TABLE = "d3eb636c-fd8e-4fcb-a102-49812171f23a"  # glass_001 + solid_002
+CM_FRAME = "598194f0-6b03-4e15-a76a-683b43a55f09"  # 80 x 58 x 4 cm
+BEDROOM = ("1c992756-170b-4f94-aaac-788c02cfb649", "0e0c9349-3e73-4623-bee0-feb9cab75dd8",
+           "84e2d46f-02fd-4503-99b4-d8abf7f6ea8b")
+REAL = (SOFA_SIZED, GLASS_TABLE, CM_FRAME, *BEDROOM)
+
+
+def _size(table: dict, jid: str) -> list[float] | None:
+    """The toolbox table's box (cm; xLen across, zLen up, yLen deep) as a bbox in metres (x, y, z)."""
+    box = (table.get(jid) or {}).get("boundingBox")
+    return None if not box else [box["xLen"] / 100.0, box["zLen"] / 100.0, box["yLen"] / 100.0]
+
+
+def sample_house(uid: str, table: dict, turn: bool) -> dict:
+    data = house_json(uid)
+    s45 = float(np.sin(np.pi / 4))
+    by_uid = {f["uid"]: f for f in data["furniture"]}
+    for fid, jid in (("f-sofa", SOFA_SIZED), ("f-table", GLASS_TABLE), ("f-picture", CM_FRAME)):
+        entry = by_uid[fid]
+        entry.update(jid=jid, category="", title=f"unknown/{jid[:8]}")
+        entry.pop("bbox", None)
+        if _size(table, jid):
+            entry["bbox"] = _size(table, jid)
+    living, bedroom = (r["children"] for r in data["scene"]["room"])
+    living[:] = [c for c in living if c["ref"] != "f-sofa"] + [
+        {"ref": "f-sofa", "instanceid": "furniture/0", "pos": [2.0, 0.0, 2.45],
+         "rot": [0, 1, 0, 0] if turn else [0, 0, 0, 1], "scale": [1, 1, 1]}]
+    bedroom[:] = [c for c in bedroom if c["ref"] != "f-sofa"]
+    for i, (jid, pos) in enumerate(zip(BEDROOM, ([4.8, 0.0, 2.65], [6.3, 0.0, 0.5], [5.0, 0.0, 0.5]))):
+        entry = {"uid": f"f-real-{i}", "jid": jid, "title": f"unknown/{jid[:8]}", "valid": True}
+        if _size(table, jid):
+            entry["bbox"] = _size(table, jid)
+        data["furniture"].append(entry)
+        rot = [0, s45, 0, s45] if turn and i == 1 else [0, 0, 0, 1]
+        bedroom.append({"ref": entry["uid"], "instanceid": f"furniture/{10 + i}", "pos": pos, "rot": rot,
+                        "scale": [1, 1, 1]})
+    return data
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", default="/work/data/3dfront")
+    ap.add_argument("--full", action="store_true", help="build.toml at the default render sizes")
+    args = ap.parse_args()
+    root = Path(args.samples)
+    future = root / "3D-FUTURE-model"
+    missing = [j for j in REAL if not (future / j / "raw_model.obj").is_file()]
+    if missing:
+        sys.exit(f"{future}: no raw_model.obj for {missing[0]}: run scripts/fetch_3dfront_samples.sh first")
+    table_file = future / "model_info_toolbox.json"
+    table = json.loads(table_file.read_text()) if table_file.is_file() else {}
+    houses = {"sample-a": sample_house("sample-a", table, turn=False),
+              "sample-b": sample_house("sample-b", table, turn=True)}
+    write_front_dataset(root, houses)  # the fixture's lamps and floor texture beside the real models
+    info = json.loads((future / "model_info.json").read_text())
+    known = {e["model_id"] for e in info}
+    for jid in REAL:
+        Image.fromarray(np.full((4, 4, 3), 160, np.uint8)).save(future / jid / "texture.png")  # stand-in
+        if jid not in known:
+            cid = (table.get(jid) or {}).get("category_id", "")
+            info.append({"model_id": jid, "super-category": "Unknown",
+                         "category": f"toolbox category {cid[:8]}" if cid else "unknown", "style": None})
+    (future / "model_info.json").write_text(json.dumps(info))
+    sizes = ("" if args.full else
+             '[cameras]\nper_room = 1\n[camera_render]\nwidth = 160\nheight = 120\nspp = 16\naov_spp = 4\n'
+             '[probes]\nface_size = 8\nspp = 64\n[panoramas]\ncount = 2\nwidth = 128\nheight = 64\n')
+    (root / "build.toml").write_text(
+        '# Sample 3D-FRONT houses with real 3D-FUTURE models (benchmarks/threedfront_samples.py).\n'
+        '[scenes]\nsource = "3dfront"\npaths = ["3D-FRONT"]\n[scenes.threedfront]\n'
+        'future_path = "3D-FUTURE-model"\ntexture_path = "3D-FRONT-texture"\n' + sizes)
+    section = {"future_path": str(future), "texture_path": str(root / "3D-FRONT-texture")}
+    print(f"{'house':<10} {'entries':>7} {'unpub':>5} {'skipped':>7} {'cm':>3} {'floor up':>8} {'ceil down':>9} "
+          f"{'walls in':>8} {'lamps':>5} {'below':>5} {'lowered':>7} {'outside':>7} {'glass':>5}")
+    for uid, data in houses.items():
+        rec = load_front_house(root / "3D-FRONT" / f"{uid}.json", section)
+        c = house_checks(rec)
+        m = rec.meta
+        lowered = sum(1 for lamp in m["lamps"] if lamp["lowered_m"] > 0)
+        print(f"{uid:<10} {len(data['furniture']):>7} {m['unpublished']:>5} {m['skipped_count']:>7} "
+              f"{len(m['scaled_models']):>3} {c['floor_up']:>8.1%} {c['ceiling_down']:>9.1%} "
+              f"{c['walls_into_room']:>8.1%} {c['lamps']:>5} {c['lamps_below_ceiling']:>5} {lowered:>7} "
+              f"{c['outside_envelope']:>7} {m['glass_parts']:>5}")
+        for jid, why in m["scaled_models"]:
+            print(f"    scaled {jid}: {why}")
+    print(f"config: {root / 'build.toml'}")
+
+
+if __name__ == "__main__":
+    main()
