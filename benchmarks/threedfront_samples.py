@@ -16,6 +16,8 @@ issue 17 asks for (entries, unpublished, centimetre models scaled, facing fracti
 
     scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone>
     python benchmarks/threedfront_samples.py [--samples /work/data/3dfront] [--full]
+    python -m svlight build <samples>/build.toml --out ROOT --until split
+    python benchmarks/threedfront_samples.py --build ROOT   # per house: images, luminance, cameras, probes
 """
 
 from __future__ import annotations
@@ -75,11 +77,51 @@ def sample_house(uid: str, table: dict, turn: bool) -> dict:
     return data
 
 
+def build_figures(root: str, target: float = 0.18) -> None:
+    """Per house of a build: camera images and their median luminance against the target, cameras
+    kept / rejected and whether each kept one stands inside its room's box, probes kept / dropped."""
+    from collections import Counter
+
+    from svlight.scenes.record import SceneRecord
+    from svlight.storage.manifest_query import current_table
+    from svlight.storage.store import Store
+
+    store = Store(root)
+    ingest = {r["house_id"]: r for r in current_table(store, "ingest").to_pylist()}
+    cams = current_table(store, "cameras", ok_only=False).to_pylist()
+    images = current_table(store, "render_camera").to_pylist()
+    probes = current_table(store, "filter", ok_only=False).to_pylist()
+    print(f"{'house':<10} {'images':>6} {'median lum':>10} {'/ target':>8} {'cams ok':>7} {'rejected':>8} "
+          f"{'in room':>7} {'probes ok':>9} {'dropped':>7}")
+    for house, row in sorted(ingest.items()):
+        rel = Store.unit_array_rel("ingest", row["unit_key"])
+        rec = SceneRecord.from_arrays(store.read_arrays(rel), store.read_attrs(rel))
+        mine = [c for c in cams if c["house_id"] == house]
+        ok = [c for c in mine if c["status"] == "ok"]
+        inside = sum(1 for c in ok if 0 <= c["room"] < len(rec.rooms) and all(
+            rec.rooms[c["room"]].bbox_min[i] <= c["origin"][i] <= rec.rooms[c["room"]].bbox_max[i] for i in range(3)))
+        lums = [r["median_luminance"] for r in images if r["house_id"] == house]
+        ids = {r["image_id"] for r in images if r["house_id"] == house}
+        pr = [p for p in probes if p["image_id"] in ids]
+        med = float(np.median(lums)) if lums else float("nan")
+        print(f"{house:<10} {len(lums):>6} {med:>10.3f} {med / target:>8.2f} {len(ok):>7} {len(mine) - len(ok):>8} "
+              f"{inside:>7} {sum(p['status'] == 'ok' for p in pr):>9} {sum(p['status'] != 'ok' for p in pr):>7}")
+        reasons = Counter(str(c["reason"]).split(" (")[0] for c in mine if c["status"] != "ok")
+        print("    camera rejections:", dict(reasons.most_common(4)))
+        dropped = Counter(str(p["reason"]) for p in pr if p["status"] != "ok")
+        if dropped:
+            print("    probes dropped:", dict(dropped))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", default="/work/data/3dfront")
     ap.add_argument("--full", action="store_true", help="build.toml at the default render sizes")
+    ap.add_argument("--build", default="", help="a build root of the sample houses: print its per-house figures")
     args = ap.parse_args()
+    if args.build:
+        build_figures(args.build)
+        return
     root = Path(args.samples)
     future = root / "3D-FUTURE-model"
     missing = [j for j in REAL if not (future / j / "raw_model.obj").is_file()]

@@ -52,7 +52,7 @@ from svlight.scenes.threedfront.labels import furniture_label, mesh_label
 from svlight.scenes.threedfront.lamps import emitting_faces, is_lamp
 from svlight.scenes.threedfront.openings import BAY_TYPE, PORTAL_TYPES, REVEAL_TYPES, bay_panes, opening_portal
 from svlight.scenes.threedfront.orient import Footprint, ceiling_over, face_normals, orient_faces
-from svlight.scenes.threedfront.transform import flips_winding, place_points
+from svlight.scenes.threedfront.transform import flips_winding, place_normals, place_points
 from svlight.scenes.threedfront.units import model_scale
 from svlight.scenes.validate import scene_error
 
@@ -340,8 +340,9 @@ def _count_file_normals(b: _Build, mesh: FrontMesh, v: np.ndarray) -> None:
 
 
 def _append_placed(b: _Build, name: str, label: str, room: int, v: np.ndarray, faces: np.ndarray,
-                   uvs: np.ndarray | None, material: Material | None, emission: tuple[float, ...]) -> Shape:
-    """A shape of world-space vertices (the faces' own), no shading normals."""
+                   uvs: np.ndarray | None, material: Material | None, emission: tuple[float, ...],
+                   normals: np.ndarray | None = None) -> Shape:
+    """A shape of world-space vertices (the faces' own); shading normals only where given (models')."""
     f = np.asarray(faces, np.int64)
     used = np.unique(f)
     remap = np.full(len(v), -1, np.int64)
@@ -353,7 +354,8 @@ def _append_placed(b: _Build, name: str, label: str, room: int, v: np.ndarray, f
                   faces=remap[f].astype(np.int32),
                   reflectance=tuple(float(x) for x in np.clip(reflectance, 0.0, 1.0)),  # type: ignore[arg-type]
                   emission=tuple(float(x) for x in emission),  # type: ignore[arg-type]
-                  room=room, normals=None, uvs=None if uvs is None else np.asarray(uvs, np.float32)[used],
+                  room=room, normals=None if normals is None else np.asarray(normals, np.float32)[used],
+                  uvs=None if uvs is None else np.asarray(uvs, np.float32)[used],
                   material=material, emitter_two_sided=max(emission) > 0)
     b.shapes.append(shape)
     return shape
@@ -418,6 +420,8 @@ def _add_furniture(b: _Build, future: Path, f: FrontFurniture, child: FrontChild
     parts, tex = model.parts, model.texture
     name = f"{room.name}/{child.instance}"
     placed = [place_points(p.vertices, child.pos, child.rot, child.scale) for p in parts]
+    # A model's own OBJ normals are kept (unlike the house file's): turned with it.
+    turned = [place_normals(p.normals, child.rot, child.scale) if p.normals is not None else None for p in parts]
     allv = np.concatenate(placed) if placed else np.zeros((0, 3))
     lamp = is_lamp(category)
     lowered = 0.0
@@ -437,7 +441,7 @@ def _add_furniture(b: _Build, future: Path, f: FrontFurniture, child: FrontChild
     material = Material(kind="diffuse", base_color=(1.0, 1.0, 1.0), base_color_texture=tex, name=f"{jid}:texture")
     flip = flips_winding(child.scale)
     n_emit = 0
-    for part, world, mask in zip(parts, placed, masks):
+    for part, world, normals, mask in zip(parts, placed, turned, masks):
         glass = not lamp and bool(GLASS_WORDS & set(name_tokens(part.name)))
         b.glass_parts += int(glass)
         for emits, faces in ((True, part.faces[mask]), (False, part.faces[~mask])):
@@ -451,7 +455,7 @@ def _add_furniture(b: _Build, future: Path, f: FrontFurniture, child: FrontChild
                 mat = Material(kind="diffuse", base_color=b.textures[tex].linear_mean(), name=material.name)
             emission = (b.opts.lamp_radiance,) * 3 if emits else (0.0, 0.0, 0.0)
             _append_placed(b, f"{name}/{part.name}" + ("/light" if emits else ""), "light" if emits else base,
-                           room.index, world, faces, uvs, mat, emission)
+                           room.index, world, faces, uvs, mat, emission, normals)
             n_emit += int(emits)
     if lamp:
         b.lamps.append({"name": name, "jid": jid, "category": category, "rule": rule, "emitters": n_emit,
