@@ -483,3 +483,48 @@ def test_real_3dfuture_models_when_fetched() -> None:
                       "d3eb636c": 1.0}
     glass = [p.name for p in read_model(future, "d3eb636c-fd8e-4fcb-a102-49812171f23a")]
     assert "glass_001" in glass
+
+
+def test_orientation_rules_on_their_own() -> None:
+    from svlight.scenes.threedfront.orient import Footprint, orient_faces
+
+    # A 4 x 3 room's floor; a wall quad at z = 0 wound to face -z (out of the room) is turned to +z.
+    floor = Footprint(np.array([[[0, 0], [4, 0], [4, 3]], [[0, 0], [4, 3], [0, 3]]], float))
+    wall = np.array([[0, 0, 0], [0, 2.6, 0], [4, 2.6, 0], [4, 0, 0]], float)
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    out, flipped = orient_faces(wall, faces, "into_room", floor, (0.0, 2.6))
+    n, _ = face_normals(wall, out)
+    assert flipped == 2 and np.all(n[:, 2] > 0.99)
+    # An outer face (no floor on either side) of WallOuter faces away from the room's centre.
+    outer = wall - np.array([0, 0, 0.2])
+    out, _ = orient_faces(outer, faces[:, ::-1], "into_room", floor, (0.0, 2.6), outward=True)
+    assert np.all(face_normals(outer, out)[0][:, 2] < -0.99)
+    # A flat face of a wall: up below mid-height (a sill), down above it (a beam's underside).
+    sill = np.array([[0, 0.9, 0], [0, 0.9, 0.2], [1, 0.9, 0.2]], float)
+    head = sill + np.array([0, 1.2, 0])
+    assert face_normals(sill, orient_faces(sill, np.array([[0, 2, 1]]), "into_room", floor, (0, 2.6))[0])[0][0, 1] > 0
+    assert face_normals(head, orient_faces(head, np.array([[0, 1, 2]]), "into_room", floor, (0, 2.6))[0])[0][0, 1] < 0
+    with pytest.raises(ValueError, match="unknown orientation rule"):
+        orient_faces(wall, faces, "sideways")
+
+
+def test_bay_panes_are_told_from_frames_by_size_and_connection() -> None:
+    from svlight.scenes.threedfront.openings import bay_panes, opening_portal
+
+    def quads(qs):
+        v, f = [], []
+        for p0, u, w in qs:
+            p0, u, w = (np.asarray(a, float) for a in (p0, u, w))
+            b = len(v)
+            v += [p0, p0 + u, p0 + u + w, p0 + w]
+            f += [[b, b + 1, b + 2], [b, b + 2, b + 3]]
+        return np.array(v), np.array(f)
+
+    # One plane holds a pane and, apart from it, two crossing strips: the strips stay frames.
+    v, f = quads([((0, 0.5, 0), (0, 0, 1.0), (0, 1.5, 0)),  # pane, 1.0 x 1.5 m
+                  ((0, 0.5, 2.0), (0, 0, 0.05), (0, 1.5, 0)),  # mullion 5 cm wide
+                  ((0, 1.2, 1.5), (0, 0, 1.0), (0, 0.05, 0))])  # transom 5 cm high, crossing it
+    assert bay_panes(v, f).tolist() == [True, True, False, False, False, False]
+    # Tiny reveals span no opening; a window's give a quad across it.
+    tiny, tf = quads([((0, 0, 0), (0.1, 0, 0), (0, 0.1, 0))])
+    assert opening_portal(tiny, tf) is None
