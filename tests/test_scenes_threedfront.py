@@ -85,7 +85,8 @@ def test_labels_rooms_openings_and_unpublished_entries(record: SceneRecord) -> N
     assert np.allclose(door.vertices.min(0), (3.95, 0.0, 1.0)) and np.allclose(door.vertices.max(0), (4.05, 2.1, 1.9))
     assert len(_by_label(record, "floor")) == 2 and {s.room for s in _by_label(record, "floor")} == {0, 1}
     # Entries without "valid" (a door and a window, never published) are counted, not errors.
-    assert record.meta["unpublished"] == 2 and not any(u in s.name for s in record.shapes for u in UNPUBLISHED)
+    assert record.meta["unpublished"] == 2 and record.meta["unpublished_entries"] == 2
+    assert not any(u in s.name for s in record.shapes for u in UNPUBLISHED)
     assert record.meta["skipped"] == [] and record.meta["skipped_count"] == 0
     assert record.meta["outside"] == []
 
@@ -528,3 +529,21 @@ def test_bay_panes_are_told_from_frames_by_size_and_connection() -> None:
     # Tiny reveals span no opening; a window's give a quad across it.
     tiny, tf = quads([((0, 0, 0), (0.1, 0, 0), (0, 0.1, 0))])
     assert opening_portal(tiny, tf) is None
+
+
+def test_a_door_to_the_outside_gets_a_portal_an_inner_one_does_not(tmp_path: Path) -> None:
+    from threedfront_fixtures import _mesh_entry
+
+    data = house_json()
+    z0, z1, top = 0.5, 1.4, 2.1  # a balcony door through the living room's x = 0 wall (0.2 m thick)
+    data["mesh"].append(_mesh_entry("m-door-out", "Door", "mat-door", [
+        ((-0.2, 0, z0), (0.2, 0, 0), (0, top, 0)), ((-0.2, 0, z1), (0, top, 0), (0.2, 0, 0)),
+        ((-0.2, top, z0), (0.2, 0, 0), (0, 0, z1 - z0))]))
+    data["scene"]["room"][0]["children"].append({"ref": "m-door-out", "instanceid": "mesh/9", "pos": [0, 0, 0],
+                                                 "rot": [0, 0, 0, 1], "scale": [1, 1, 1]})
+    d = write_front_dataset(tmp_path, {"h": data})
+    rec = load_front_house(d["front"] / "h.json", _section(d))
+    portals = {s.name.split("/")[-2] for s in rec.shapes if s.label == "window" and s.name.endswith("/opening")}
+    assert portals == {"m-window", "m-door-out"}  # not the inner door m-door
+    out = next(s for s in rec.shapes if s.name.endswith("m-door-out/opening"))
+    assert np.allclose(out.vertices[:, 0], -0.1) and np.allclose(out.vertices.max(0)[[1, 2]], (top, z1))

@@ -9,13 +9,13 @@ absent).
 
 What real files hold, and what the record makes of it (docs/scenes.md):
 - furniture entries without ``valid: true`` are unpublished models: left out and counted
-  (``meta["unpublished"]``), never an error;
+  (``meta["unpublished"]``: placements, ``meta["unpublished_entries"]``: entries), never an error;
 - house meshes get no shading normals (the file's are not normals): their winding is set from
   what they are (``orient``: floors up, ceilings down, walls into their room, reveals into
   their opening); ``meta["facing"]`` counts the faces turned and the file normals that
   disagreed;
 - openings (``openings``): Window / Door / Hole / Pocket meshes are solid reveals, a Window
-  also a portal across the opening; BayWindow meshes keep their frames, boards and header and
+  (and a Door or Hole that leads outdoors) also a portal across the opening; BayWindow meshes keep their frames, boards and header and
   leave only their panes open;
 - models in centimetres are scaled to metres (``units``; ``meta["scaled_models"]``);
 - materials: ``UVTransform`` scales the UVs, a texture is looked up by the material's ``jid``
@@ -50,7 +50,8 @@ from svlight.scenes.threedfront.house_json import (
     FrontChild, FrontFurniture, FrontHouse, FrontMaterial, FrontMesh, FrontRoom, parse_house)
 from svlight.scenes.threedfront.labels import furniture_label, mesh_label
 from svlight.scenes.threedfront.lamps import emitting_faces, is_lamp
-from svlight.scenes.threedfront.openings import BAY_TYPE, PORTAL_TYPES, REVEAL_TYPES, bay_panes, opening_portal
+from svlight.scenes.threedfront.openings import (
+    BAY_TYPE, EXTERIOR_TYPES, PORTAL_TYPES, REVEAL_TYPES, bay_panes, leads_outside, opening_portal)
 from svlight.scenes.threedfront.orient import Footprint, ceiling_over, face_normals, orient_faces
 from svlight.scenes.threedfront.transform import flips_winding, place_normals, place_points
 from svlight.scenes.threedfront.units import model_scale
@@ -171,7 +172,7 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
         for child in room.children:
             if child.ref in house.meshes:
                 placed.add(child.ref)
-                _add_mesh(b, house.meshes[child.ref], child, room.index, room.name, geometry[room.index])
+                _add_mesh(b, house.meshes[child.ref], child, room.index, room.name, geometry[room.index], everywhere)
             elif child.ref in house.bad_meshes:
                 continue  # already reported
             elif child.ref in house.furniture:
@@ -185,7 +186,7 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
                                  "furniture or mesh entry")
     for uid, mesh in house.meshes.items():
         if uid not in placed:
-            _add_mesh(b, mesh, None, -1, "house", _RoomGeometry(everywhere, None, []))
+            _add_mesh(b, mesh, None, -1, "house", _RoomGeometry(everywhere, None, []), everywhere)
     envelope = _envelope(b.shapes)
     for room, child, f in furniture:
         _add_furniture(b, future, f, child, room, geometry[room.index], envelope)
@@ -194,6 +195,7 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
         "house_file": str(house.path), "future_path": str(future), "loader_version": LOADER_VERSION,
         "room_types": types, "lamps": b.lamps, "skipped": b.skipped,
         "skipped_count": len(b.skipped), "unpublished": unpublished, "missing_policy": opts.missing,
+        "unpublished_entries": sum(not f.valid for f in house.furniture.values()),
         "unit_hint": "3D-FRONT files are in metres: check the house file",
         "facing": dict(sorted(b.facing.items())), "scaled_models": sorted(
             {jid: m.scale_reason for jid, m in b.models.items() if m.scale != 1.0}.items()),
@@ -282,7 +284,7 @@ def _mesh_uvs(mesh: FrontMesh, m: FrontMaterial | None) -> np.ndarray | None:
 
 
 def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, room_name: str,
-              geometry: _RoomGeometry) -> None:
+              geometry: _RoomGeometry, house_floor: Footprint) -> None:
     pos, rot, scale = _child_transform(child)
     label = mesh_label(mesh.type)
     material, front_material = _mesh_material(b, mesh)
@@ -309,7 +311,9 @@ def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, r
         faces, flipped = orient_faces(v, mesh.faces, "inward")
         b.count("flipped_reveal", flipped)
         _append_placed(b, name, label, room, v, faces, uvs, material, emission)
-        portal = opening_portal(v, mesh.faces) if mesh.type in PORTAL_TYPES else None
+        portal = opening_portal(v, mesh.faces) if mesh.type in PORTAL_TYPES | EXTERIOR_TYPES else None
+        if portal is not None and mesh.type not in PORTAL_TYPES and not leads_outside(portal[0], house_floor.contains):
+            portal = None  # an inner door or passage: both sides are the house's
         if portal is not None:
             _append_placed(b, f"{name}/opening", "window", room, portal[0], portal[1], None, None, (0.0,) * 3)
         return

@@ -5,7 +5,9 @@ In real house files the wall meshes are already cut around every opening, and a 
 head through the wall's thickness), not a pane. They are solid ("wall", faces pointing into the
 opening); a ``Window`` also gets a portal: the rectangle spanning its reveals across the
 opening, half-way through the wall (label "window": the renderer leaves it open to the outdoor
-panorama and samples the sky through it).
+panorama and samples the sky through it). So does a ``Door`` or ``Hole`` that leads outdoors
+(``leads_outside``: the house's floor on one side of it only, e.g. a balcony door whose leaf,
+like most door and window models, was never published).
 
 A ``BayWindow`` mesh holds the glass *and* its frames, the sill / seat board and the header (tens
 of square metres in one house). Its panes are told from the rest by their shape (``bay_panes``):
@@ -16,12 +18,16 @@ they become the window, the rest stays solid (label "wall").
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from svlight.scenes.threedfront.orient import FLAT, face_normals
 
 REVEAL_TYPES = frozenset({"Window", "Door", "Hole", "Pocket"})
-PORTAL_TYPES = frozenset({"Window"})
+PORTAL_TYPES = frozenset({"Window"})  # always a portal
+EXTERIOR_TYPES = frozenset({"Door", "Hole"})  # a portal where the opening leads out of the house
+OUTSIDE_M = 0.3  # how far beyond the wall an opening's two sides are looked at
 BAY_TYPE = "BayWindow"
 FRAME_M = 0.15  # a patch narrower than this (either way) is a frame, mullion or board edge
 MIN_OPENING_M = 0.2  # a reveal spanning less than this, across or up, makes no portal
@@ -45,6 +51,19 @@ def opening_portal(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray,
     a, b = mid + along * s.min(), mid + along * s.max()
     quad = np.array([[a[0], y0, a[1]], [b[0], y0, b[1]], [b[0], y1, b[1]], [a[0], y1, a[1]]])
     return quad, np.array([[0, 1, 2], [0, 2, 3]], np.int64)
+
+
+def leads_outside(quad: np.ndarray, inside: Callable[[np.ndarray], np.ndarray]) -> bool:
+    """Whether the house's floor lies on one side of a portal quad only (``inside``: points (x, z) -> bool)."""
+    q = np.asarray(quad, np.float64)
+    n = np.cross(q[1] - q[0], q[3] - q[0])
+    n = np.array([n[0], 0.0, n[2]])
+    if np.linalg.norm(n) == 0:
+        return False
+    n /= np.linalg.norm(n)
+    c = q.mean(axis=0)
+    sides = inside(np.array([(c + OUTSIDE_M * n)[[0, 2]], (c - OUTSIDE_M * n)[[0, 2]]]))
+    return bool(sides[0] != sides[1])
 
 
 def bay_panes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
