@@ -15,8 +15,8 @@ What real files hold, and what the record makes of it (docs/scenes.md):
   their opening); ``meta["facing"]`` counts the faces turned and the file normals that
   disagreed;
 - openings (``openings``): Window / Door / Hole / Pocket meshes are solid reveals, a Window
-  (and a Door or Hole that leads outdoors) also a portal across the opening; BayWindow meshes keep their frames, boards and header and
-  leave only their panes open;
+  (and a Door or Hole that leads outdoors) also a portal across the opening; BayWindow meshes
+  keep their frames, boards and header and leave only their panes open;
 - models in centimetres are scaled to metres (``units``; ``meta["scaled_models"]``);
 - materials: ``UVTransform`` scales the UVs, a texture is looked up by the material's ``jid``
   (then by its URL's folder), colours stand where there is none, glass parts of furniture are
