@@ -162,6 +162,23 @@ def test_centimetre_models_are_scaled_and_recorded(record: SceneRecord, tmp_path
     assert house_checks(rec)["oversized"] == 0 and house_checks(rec)["outside_envelope"] == 0
 
 
+def test_entry_sizes_as_extents_corners_or_half_size(tmp_path: Path) -> None:
+    from svlight.scenes.threedfront.house_json import parse_house
+
+    data = house_json()
+    entry = next(f for f in data["furniture"] if f["jid"] == PICTURE)
+    corners = [[x, y, z] for x in (-0.4, 0.4) for y in (0.0, 0.58) for z in (-0.02, 0.02)]
+    entry["bbox"] = corners
+    path = tmp_path / "h.json"
+    path.write_text(json.dumps(data))
+    assert np.allclose(parse_house(path).furniture["f-picture"].bbox, (0.8, 0.58, 0.04))
+    del entry["bbox"]
+    entry["size"] = [0.4, 0.29, 0.02]  # half extents, as some writers put it
+    d = write_front_dataset(tmp_path / "d", {"h": data})
+    rec = load_front_house(d["front"] / "h.json", _section(d))
+    assert "x the entry's size" in dict(rec.meta["scaled_models"])[PICTURE]
+
+
 def test_units_rule() -> None:
     from svlight.scenes.threedfront.units import model_scale
 

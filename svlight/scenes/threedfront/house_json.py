@@ -3,7 +3,8 @@
 What is read (the published schema, as the 3D-FRONT toolbox, BlenderProc and ATISS read it):
 - ``uid``: the house id (else the file stem);
 - ``furniture[]``: ``uid``, ``jid`` (the 3D-FUTURE model folder), optional ``category``,
-  ``title`` (``<category>/<product name>``), ``bbox`` (the model's size in metres) and ``valid``.
+  ``title`` (``<category>/<product name>``), ``bbox`` / ``size`` (the model's size in metres:
+  three extents or eight corners) and ``valid``.
   Only entries whose ``valid`` is present and true are published models (the toolbox's rule):
   real files leave the key out on about one entry in six (doors and windows with uids like
   ``"2395/model"``, no category, no model released);
@@ -127,7 +128,10 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
             cat = title.split("/")[0] if isinstance(title, str) else None
         cat = cat.strip() if isinstance(cat, str) and cat.strip() else None
         # The toolbox keeps an entry only when "valid" is present and true: absent means unpublished.
-        furniture[uid] = FrontFurniture(uid, jid, cat, f.get("valid") is True, _bbox(f.get("bbox")))
+        # The units check compares the model with the entry's size ("bbox", else "size": some
+        # writers put half extents there, which the check's tolerance allows for).
+        size = _bbox(f.get("bbox")) or _bbox(f.get("size"))
+        furniture[uid] = FrontFurniture(uid, jid, cat, f.get("valid") is True, size)
     meshes, bad = {}, {}
     for i, m in enumerate(_list(data, "mesh", where)):
         uid = _str(m, "uid", f"mesh[{i}]", where)
@@ -193,10 +197,13 @@ def _floats(value: Any, key: str) -> np.ndarray:
 
 
 def _bbox(value: Any) -> tuple[float, float, float] | None:
+    """A model size: 3 extents, or the extents of 8 box corners (both are written); None otherwise."""
     try:
         arr = np.asarray(value, np.float64).reshape(-1)
     except (TypeError, ValueError):
         return None
+    if arr.size == 24 and np.all(np.isfinite(arr)):
+        arr = np.ptp(arr.reshape(8, 3), axis=0)
     if arr.size != 3 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         return None
     return (float(arr[0]), float(arr[1]), float(arr[2]))
