@@ -1,7 +1,7 @@
 """Sample 3D-FRONT houses furnished with the real 3D-FUTURE models the dataset's tool repositories publish.
 
 ``scripts/fetch_3dfront_samples.sh`` copies six real ``raw_model.obj`` files (3D-FUTURE-ToolBox)
-and the toolbox's model table into ``--samples`` (default /work/data/3dfront). No public
+and the toolbox's model table into a folder, ``--samples`` here. No public
 repository publishes 3D-FRONT house files, so this script writes two houses in the house-file
 schema with the quirks of real ones (the layout of ``tests/threedfront_fixtures.py``: unpublished
 door / window entries without ``valid``, bogus normals, reveals, a bay window, numeric strings,
@@ -14,8 +14,8 @@ and three smaller models in the bedroom (sizes, where the table has them, as the
 at CPU-sized renders: give ``--full`` for the default sizes). Prints, per house, the figures
 issue 17 asks for (entries, unpublished, centimetre models scaled, facing fractions, lamps).
 
-    scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone>
-    python benchmarks/threedfront_samples.py [--samples /work/data/3dfront] [--full]
+    scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone> <samples>
+    python benchmarks/threedfront_samples.py --samples <samples> [--full]
     python -m svlight build <samples>/build.toml --out ROOT --until split
     python benchmarks/threedfront_samples.py --build ROOT   # per house: images, luminance, cameras, probes
 """
@@ -115,13 +115,15 @@ def build_figures(root: str, target: float = 0.18) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", default="/work/data/3dfront")
+    ap.add_argument("--samples", default="", help="the folder scripts/fetch_3dfront_samples.sh wrote")
     ap.add_argument("--full", action="store_true", help="build.toml at the default render sizes")
     ap.add_argument("--build", default="", help="a build root of the sample houses: print its per-house figures")
     args = ap.parse_args()
     if args.build:
         build_figures(args.build)
         return
+    if not args.samples:
+        ap.error("--samples is required (the folder scripts/fetch_3dfront_samples.sh wrote)")
     root = Path(args.samples)
     future = root / "3D-FUTURE-model"
     missing = [j for j in REAL if not (future / j / "raw_model.obj").is_file()]

@@ -19,13 +19,13 @@
 # house files you downloaded from the dataset's site in $OUT/3D-FRONT/ (and the full
 # 3D-FUTURE-model / 3D-FRONT-texture folders beside it) to build real houses.
 #
-# Usage: scripts/fetch_3dfront_samples.sh FUTURE_TOOLBOX_CLONE FRONT_TOOLBOX_CLONE [OUT]
+# Usage: scripts/fetch_3dfront_samples.sh FUTURE_TOOLBOX_CLONE FRONT_TOOLBOX_CLONE OUT
 #   (clones of the two repositories, e.g. `git clone https://github.com/3D-FRONT-FUTURE/3D-FUTURE-ToolBox`;
-#    bare clones work too). OUT defaults to /work/data/3dfront.
+#    bare clones work too; OUT is a folder outside the repository).
 set -euo pipefail
 future_tb=${1:?clone of 3D-FRONT-FUTURE/3D-FUTURE-ToolBox}
 front_tb=${2:?clone of 3D-FRONT-FUTURE/3D-FRONT-ToolBox}
-out=${3:-/work/data/3dfront}
+out=${3:?folder to write the samples to}
 
 show() {  # show REPO PATH: the file at HEAD of a work-tree or bare clone
   if git -C "$1" rev-parse --is-bare-repository 2>/dev/null | grep -q true; then

@@ -2,8 +2,11 @@
 
 One module per concern: ``house_json`` (the house file), ``transform`` (instance placement),
 ``catalogue`` (the 3D-FUTURE folder: categories and models), ``lamps`` (which faces emit),
-``labels`` (mesh types and categories -> record labels), ``loader`` (the record),
-``listing`` (house files of a folder, house ids and content digests). Rules: docs/scenes.md.
+``labels`` (mesh types and categories -> record labels), ``orient`` (face winding from
+geometry: the files' normals are not normals), ``openings`` (reveals, portals, bay-window
+panes), ``units`` (centimetre models), ``house_loader`` (the record), ``checks`` (figures of a
+loaded record), ``listing`` (house files of a folder, house ids and content digests).
+Rules: docs/scenes.md.
 """
 
 from svlight.scenes.threedfront.listing import front_house_refs, house_digest
