@@ -16,7 +16,7 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
-from svlight.mitsuba.integrators import CAMERA_AOVS, integrator_dict
+from svlight.mitsuba.integrators import CAMERA_AOVS, DEFAULT_INTEGRATOR, integrator_dict
 from svlight.mitsuba.errors import check_finite
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import expand_seeds, mitsuba_seed, pixel_directions, pose_frame, pose_sensor
@@ -55,7 +55,7 @@ def render_cameras(
     height: int = 480,
     spp: int = 512,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     emission_scale: np.ndarray | None = None,
     removed: Iterable[int] = (),
@@ -90,7 +90,7 @@ def render_camera(
     height: int = 480,
     spp: int = 512,
     seed: int = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     emission_scale: np.ndarray | None = None,
     removed: Iterable[int] = (),

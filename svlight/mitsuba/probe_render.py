@@ -23,7 +23,7 @@ import numpy as np
 
 from svlight.geometry.cubemap import texel_directions
 from svlight.mitsuba.errors import check_finite
-from svlight.mitsuba.integrators import integrator_dict
+from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict
 from svlight.mitsuba.raycast import cast_rays
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
@@ -59,7 +59,7 @@ def render_probe(
     n: int = 64,
     spp: int = 1024,
     seed: int = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -119,7 +119,7 @@ def render_probes(
     n: int = 64,
     spp: int = 1024,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
     emission_scale: np.ndarray | None = None,
@@ -149,7 +149,7 @@ def render_probes_adaptive(
     *,
     n: int = 64,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
     emission_scale: np.ndarray | None = None,

@@ -38,6 +38,14 @@ def round_seed(seed: int, round_index: int) -> int:
     return int(state[0])
 
 
+def loglog_slope(spps, errors) -> float:
+    """Least-squares slope of log(error) against log(spp); -0.5 for an unbiased estimate without heavy tails."""
+    x, y = np.log(np.asarray(spps, np.float64)), np.log(np.asarray(errors, np.float64))
+    if len(x) < 2 or not np.all(np.isfinite(y)):
+        raise ValueError(f"need >= 2 positive errors to fit a slope, got {list(errors)}")
+    return float(np.polyfit(x, y, 1)[0])
+
+
 def _moments(rounds: np.ndarray, lmax: int) -> tuple[float, np.ndarray]:
     """(squared norm of the mean, variances of the mean's coefficients) over degrees ≤ ``lmax``."""
     rounds = np.asarray(rounds, np.float64)

@@ -1,0 +1,188 @@
+"""Thin window glass passes shadow rays with its transmittance (``volpath``), without bias.
+
+The references are things this project did not write: Mitsuba's own ``path`` integrator (an
+independent unbiased estimator of the same scene, converging slowly behind glass) and the
+unglazed window with the sun scaled by the pane's Fresnel transmittance at the sun's angle.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import mitsuba as mi
+import numpy as np
+import pytest
+from glass_scenes import PROBE, ROOM_HI, WINDOW_X, WINDOW_Y, pane, sun_sky, window_room
+from render_scenes import box_room, quad, tilted_frame, use_render_variant
+
+from svlight.geometry.cubemap import texel_solid_angles
+from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict
+from svlight.mitsuba.probe_render import render_cubemap, render_probe, render_probes
+from svlight.mitsuba.scene_builder import build_scene, mitsuba_scene_dict
+from svlight.mitsuba.sensors import cubemap_sensor
+from svlight.mitsuba.thin_glass import (fresnel_reflectance, passes_shadow_rays, shadow_passing_shapes,
+                                        thin_glass_transmittance)
+from svlight.sh.convergence import loglog_slope
+from svlight.sh.projection import project_cubemap
+
+N = 8  # probe face size
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _variant():
+    use_render_variant()
+
+
+def _face_means(scene: mi.Scene, integrator: str, rounds: int, spp: int, seed: int) -> np.ndarray:
+    """[rounds, 6] solid-angle-weighted mean radiance (RGB mean) of each probe face, one round per seed."""
+    integ = mi.load_dict(integrator_dict(integrator))
+    w = texel_solid_angles(N)[..., None]
+    out = []
+    for r in range(rounds):
+        light = render_cubemap(scene, 0, spp, seed + r, integ).astype(np.float64)
+        out.append((light * w).sum(axis=(1, 2, 3)) / (w.sum(axis=(1, 2, 3)) * 3))
+    return np.asarray(out)
+
+
+def _z_scores(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|mean a − mean b| per face in units of the two means' combined standard error."""
+    se = np.sqrt(a.var(axis=0, ddof=1) / len(a) + b.var(axis=0, ddof=1) / len(b))
+    return np.abs(a.mean(axis=0) - b.mean(axis=0)) / np.maximum(se, 1e-12)
+
+
+def test_transmittance_is_mitsubas_thindielectric_null_transmission_at_every_angle():
+    """Our Fresnel T' = 1 - 2R/(1+R) and Mitsuba's eval_null_transmission agree from 0 to 89 degrees."""
+    bsdf = mi.load_dict({"type": "thindielectric", "int_ior": 1.5, "ext_ior": 1.0})
+    for deg in (0.0, 30.0, 60.0, 80.0, 89.0):
+        c = float(np.cos(np.radians(deg)))
+        si = mi.SurfaceInteraction3f()
+        si.wi = mi.Vector3f(float(np.sin(np.radians(deg))), 0.0, c)
+        got = float(bsdf.eval_null_transmission(si)[0][0])
+        assert got == pytest.approx(float(thin_glass_transmittance(c)), rel=2e-5), deg
+    assert float(fresnel_reflectance(1.0, 1.5)) == pytest.approx(0.04)
+    assert float(thin_glass_transmittance(np.cos(np.radians(60.0)))) < 0.84 < 0.92 < float(thin_glass_transmittance(1.0))
+
+
+def test_panes_and_masks_pass_shadow_rays_thick_glass_and_walls_do_not():
+    assert passes_shadow_rays(mi.load_dict({"type": "thindielectric"}))
+    assert passes_shadow_rays(mi.load_dict({"type": "mask", "opacity": 0.5, "bsdf": {"type": "diffuse"}}))
+    assert not passes_shadow_rays(mi.load_dict({"type": "dielectric"}))
+    assert not passes_shadow_rays(mi.load_dict({"type": "diffuse"}))
+    record = window_room(with_pane=True)
+    pane_index = [s.name for s in record.shapes].index("window_pane")
+    assert shadow_passing_shapes(build_scene(record)) == [f"shape_{pane_index:05d}"]
+    assert DEFAULT_INTEGRATOR == "volpath"
+
+
+def _sun_room(sun_dir: np.ndarray, irradiance: float, glazed: bool) -> mi.Scene:
+    """The window room lit by a directional sun only; ``glazed``: a pane that transmits but never reflects.
+
+    With no reflection (specular_reflectance 0), light the pane turns back is absorbed, as light
+    leaving through an open window is lost: the glazed room equals the open one lit by
+    irradiance × T'(sun angle), exactly, at every bounce.
+    """
+    record = window_room(with_pane=False)
+    frame = tilted_frame(200.0, -10.0)
+    d = mitsuba_scene_dict(record, integrator=integrator_dict(DEFAULT_INTEGRATOR),
+                           sensors=[cubemap_sensor(PROBE, frame, N, 64, 0)])
+    d["sun"] = {"type": "directional", "direction": [float(x) for x in sun_dir],
+                "irradiance": {"type": "rgb", "value": [irradiance] * 3}}
+    if glazed:
+        (x0, x1), (y0, y1) = WINDOW_X, WINDOW_Y
+        to_world = mi.ScalarTransform4f().translate([(x0 + x1) / 2, (y0 + y1) / 2, ROOM_HI[2]]).scale(
+            [(x1 - x0) / 2, (y1 - y0) / 2, 1.0])
+        d["pane"] = {"type": "rectangle", "to_world": to_world,
+                     "bsdf": {"type": "thindielectric", "int_ior": 1.5, "ext_ior": 1.0, "specular_reflectance": 0.0}}
+    return mi.load_dict(d, optimize=False)
+
+
+def test_sun_through_the_pane_equals_the_open_window_times_the_fresnel_transmittance():
+    """Per face within 3 sigma of the separate-transmittance model; plain path and an angle-free T both fail."""
+    elevation = np.radians(60.0)  # 60 degrees from the pane's normal: T' = 0.836, not the 0.923 of normal incidence
+    sun_dir = np.array([0.3, -np.sin(elevation), -np.cos(elevation)])
+    sun_dir /= np.linalg.norm(sun_dir)
+    t_sun = float(thin_glass_transmittance(-sun_dir[2]))
+    glazed = _face_means(_sun_room(sun_dir, 100.0, True), "volpath", 12, 64, 100)
+    model = _face_means(_sun_room(sun_dir, 100.0 * t_sun, False), "volpath", 12, 64, 200)
+    assert np.all(model.mean(axis=0) > 0.03)  # every face sees sunlit or sun-bounced surfaces
+    assert np.all(_z_scores(glazed, model) < 3.0), (glazed.mean(axis=0), model.mean(axis=0))
+    # The guard can fail: the transmittance of normal incidence, and Mitsuba's path (sun blocked) do.
+    normal = _face_means(_sun_room(sun_dir, 100.0 * float(thin_glass_transmittance(1.0)), False), "volpath", 12, 64, 300)
+    assert np.max(_z_scores(glazed, normal)) > 3.0
+    blocked = _face_means(_sun_room(sun_dir, 100.0, True), "path", 2, 64, 400)
+    assert np.all(blocked.mean(axis=0) < 0.01 * model.mean(axis=0))
+
+
+def test_volpath_agrees_with_mitsubas_path_behind_a_reflecting_pane():
+    """Sky and an outdoor area light seen through a reflecting pane: NEE through glass + MIS is unbiased.
+
+    ``path`` reaches the outdoor light only by BSDF sampling (its shadow rays are blocked), so
+    its estimate does not depend on the MIS weights of light found behind the pane; a double
+    count or a gap between the two strategies in ``volpath`` would show as a bias.
+    """
+    panel = quad((2.0, 2.2, 4.0), (0.4, 0, 0), (0, 0.4, 0), name="outdoor_light", label="light", emission=(20.0,) * 3)
+    record = window_room(with_pane=True)  # (x × y) = +Z: the panel needs to face -Z, into the window
+    panel.faces = panel.faces[:, ::-1].copy()
+    record.shapes.append(panel)
+    env = {"type": "constant", "radiance": (0.6, 0.6, 0.6)}
+    scene = build_scene(record, environment=env, sensors=[cubemap_sensor(PROBE, tilted_frame(), N, 64, 0)])
+    vol = _face_means(scene, "volpath", 12, 128, 500)
+    ref = _face_means(scene, "path", 12, 512, 600)
+    assert np.all(vol.mean(axis=0) > 0.02)
+    assert np.all(_z_scores(vol, ref) < 3.0), (vol.mean(axis=0), ref.mean(axis=0))
+
+
+@pytest.mark.parametrize("integrator", ["volpath", "path"])
+def test_furnace_with_a_lossless_pane_inside_gives_le_over_one_minus_rho(integrator):
+    """A pane that reflects or transmits everything (R' + T' = 1) leaves the furnace at Le / (1 - rho)."""
+    le, albedo = 0.7, 0.5
+    glass = quad((2.0, 1.3, 1.5), (0, 1.3, 0), (0, 0, 1.5), name="divider_pane", label="window_glass")
+    glass.material = pane().material
+    room = box_room(reflectance=(albedo,) * 3, emission=(le,) * 3, extra=[glass])
+    light, _ = render_probe(build_scene(room), [1.1, 0.9, 2.2], tilted_frame(), n=N, spp=64, seed=5,
+                            integrator=integrator)
+    expected = le / (1.0 - albedo)
+    w = texel_solid_angles(N)[..., None]
+    assert abs(float((light * w).sum() / (w.sum() * 3)) - expected) < 0.015 * expected
+
+
+def _sunlit_coeffs(integrator: str, spp: int, seed: int) -> np.ndarray:
+    """l <= 5 SH coefficients of the sun-lit glazed window room's probe."""
+    ((light, _),) = render_probes(window_room(with_pane=True), [(PROBE, tilted_frame())], n=N, spp=spp, seed=seed,
+                                  integrator=integrator, environment=sun_sky())
+    return project_cubemap(light, 5)
+
+
+@functools.lru_cache(maxsize=1)
+def _references() -> tuple[np.ndarray, np.ndarray]:
+    """Two independent 2,048-spp volpath references of the sun-lit window room's probe."""
+    return _sunlit_coeffs("volpath", 2048, 1000), _sunlit_coeffs("volpath", 2048, 2000)
+
+
+def _sh_errors(integrator: str, spps: tuple[int, ...], seeds: int = 3) -> tuple[np.ndarray, float]:
+    """Median (over seeds) l <= 5 SH relative error per spp against the mean of the two references,
+    and the two references' own relative distance."""
+    coeffs = _sunlit_coeffs
+    ref_a, ref_b = _references()
+    ref = 0.5 * (ref_a + ref_b)
+    errs = [np.median([np.linalg.norm(coeffs(integrator, spp, s) - ref) / np.linalg.norm(ref) for s in range(seeds)])
+            for spp in spps]
+    return np.asarray(errs), float(np.linalg.norm(ref_a - ref_b) / np.linalg.norm(ref))
+
+
+def test_sunlit_window_room_probe_error_falls_as_one_over_root_spp():
+    """The convergence guard: behind glass, the probe's SH error falls ~ spp^-1/2 (slope -0.35..-0.65)."""
+    spps = (16, 64, 256)
+    errs, ref_gap = _sh_errors(DEFAULT_INTEGRATOR, spps)
+    assert ref_gap < 0.02  # the two references agree (each ~0.6% from the truth)
+    slope = loglog_slope(spps, errs)
+    assert -0.65 <= slope <= -0.35, (errs, slope)
+    assert errs[-1] < 0.05
+
+
+def test_the_convergence_guard_fails_for_mitsubas_path_behind_glass():
+    """Path's shadow rays stop at the pane, the sun is a caustic: error ~1 and not falling; the guard catches it."""
+    spps = (16, 64, 256)
+    errs, _ = _sh_errors("path", spps)
+    slope = loglog_slope(spps, errs)
+    assert not (-0.65 <= slope <= -0.35 and errs[-1] < 0.05), (errs, slope)
