@@ -41,6 +41,7 @@ from svlight.pipeline.config_schema import CameraRenderConfig, LightsConfig, Pro
 from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.denoise import denoise
+from svlight.mitsuba.integrators import integrator_dict
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
 from svlight.placement.probe_points import sample_probes
@@ -66,11 +67,12 @@ class House:
     probes: list
 
 
-def make_house(h: int) -> House | None:
+def make_house(h: int, style: str = "homes", glass_panes: bool = True) -> House | None:
     """Procedural house ``cost-<h>`` lit like a build (e ~ U[100, 500], a sunsky window), one view, 4 probes."""
     rng = np.random.default_rng(1000 + h)
     record = generate_house(f"cost-{h}", seed=1000 + h,
-                            params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance))
+                            params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance,
+                                                    style=style, glass_panes=glass_panes))
     scale = np.where([s.is_emitter for s in record.shapes], rng.uniform(100.0, 500.0, len(record.shapes)), 1.0)
     pano, _ = sunsky_panorama(rng, 128, 256)
     env = {"type": "latlong", "data": pano, "rotation_deg": float(rng.uniform(0, 360)),
@@ -87,10 +89,10 @@ def make_house(h: int) -> House | None:
     return None
 
 
-def houses_from(first: int, count: int) -> list[House]:
+def houses_from(first: int, count: int, style: str = "homes", glass_panes: bool = True) -> list[House]:
     out, h = [], first
     while len(out) < count:
-        house = make_house(h)
+        house = make_house(h, style, glass_panes)
         h += 1
         if house is not None:
             out.append(house)
@@ -132,10 +134,12 @@ def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref
     return row
 
 
-def probe_scene(house: House, face: int):
+def probe_scene(house: House, face: int, integrator: str | None = None):
+    """The house's probes as sensors of one scene, rendered with ``integrator`` (default: the configured one)."""
     sensors = [cubemap_sensor(p, f, face, 32, 0) for p, f in house.probes]
     return build_scene(house.record, emission_scale=house.scale, environment=house.env,
-                       integrator={"type": "path", "max_depth": -1}, sensors=sensors), len(sensors)
+                       integrator=integrator_dict(integrator or ProbesConfig().integrator, -1),
+                       sensors=sensors), len(sensors)
 
 
 def reference(scene, i: int, ref_spp: int, seed: int):
