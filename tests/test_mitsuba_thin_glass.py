@@ -186,3 +186,25 @@ def test_the_convergence_guard_fails_for_mitsubas_path_behind_glass():
     errs, _ = _sh_errors("path", spps)
     slope = loglog_slope(spps, errs)
     assert not (-0.65 <= slope <= -0.35 and errs[-1] < 0.05), (errs, slope)
+
+
+def test_adaptive_probe_behind_glass_flags_mitsubas_path_and_converges_with_volpath():
+    """The stop rule is not fooled by path's fireflies: a dominant round keeps it sampling and flags the probe."""
+    from svlight.mitsuba.probe_render import render_probes_adaptive
+    from svlight.sh.convergence import StopRule
+
+    rule = StopRule(round_spp=16, min_rounds=8, max_spp=512, tol_l2=0.08, tol_l5=0.1)
+    record, env = window_room(with_pane=True), sun_sky()
+    ref_a, ref_b = _references()
+    ref = 0.5 * (ref_a + ref_b)
+    got = {}
+    for name in ("path", "volpath"):
+        ((light, _),) = render_probes_adaptive(record, [(PROBE, tilted_frame())], rule, n=N, seed=3, integrator=name,
+                                               environment=env)
+        got[name] = (light, np.linalg.norm(project_cubemap(light.light, 5) - ref) / np.linalg.norm(ref))
+    path, path_err = got["path"]
+    assert not path.converged and path.spp == rule.max_spp and path.heavy_tail
+    assert path_err > rule.tol_l5  # its true error: what an unflagged stop would have hidden
+    vol, vol_err = got["volpath"]
+    assert vol.converged and not vol.heavy_tail and vol.spp < rule.max_spp
+    assert vol_err <= rule.tol_l5

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from svlight.sh.convergence import StopRule, error_bound, relative_error, round_seed
+from svlight.sh.convergence import StopRule, dominant_round, error_bound, loglog_slope, relative_error, round_seed
 
 
 def test_estimated_error_matches_the_actual_error_of_the_mean():
@@ -62,3 +62,36 @@ def test_the_95_percent_bound_holds_for_95_percent_of_estimates_where_the_rms_do
         rms_ok.append(actual <= relative_error(draws, 5))
     assert 0.9 <= np.mean(bound_ok) <= 0.995
     assert np.mean(rms_ok) < 0.8
+
+
+def test_dominant_round_false_alarms_at_about_alpha_on_light_tailed_rounds():
+    rng = np.random.default_rng(3)
+    truth = rng.normal(size=(36, 3))
+    scale = np.where(np.arange(36) < 4, 1.0, 0.1)[:, None]
+    for rounds in (4, 8, 32):
+        alarms = [dominant_round(truth + 0.2 * scale * rng.standard_normal((rounds, 36, 3)), 5) is not None
+                  for _ in range(1000)]
+        assert np.mean(alarms) <= 0.005, rounds
+
+
+def test_a_firefly_round_is_found_and_keeps_the_rule_from_stopping():
+    """One round hit a rare, huge path: the bounds say 'within', the rule must not believe them."""
+    rng = np.random.default_rng(4)
+    truth = rng.normal(size=(36, 3)) + 5.0
+    draws = truth + 0.002 * rng.standard_normal((16, 36, 3))
+    draws[11] += 0.2 * np.abs(rng.normal(size=(36, 3)))  # the firefly: 100x the round-to-round noise
+    rule = StopRule(round_spp=32, min_rounds=8, max_spp=4096, tol_l2=0.05, tol_l5=0.05)
+    assert error_bound(draws, 2, 0.95) <= rule.tol_l2 and error_bound(draws, 5, 0.95) <= rule.tol_l5
+    assert dominant_round(draws, 5) == 11
+    assert rule.heavy_tailed(draws) and not rule.within(draws) and not rule.done(draws)
+    assert not rule.heavy_tailed(np.delete(draws, 11, axis=0))
+    assert rule.done(np.delete(draws, 11, axis=0))
+    assert dominant_round(draws[:3], 5) is None  # too few rounds to tell
+
+
+def test_loglog_slope_of_one_over_root_spp_is_minus_a_half():
+    spps = [16, 64, 256, 1024]
+    assert loglog_slope(spps, [1 / np.sqrt(s) for s in spps]) == pytest.approx(-0.5)
+    assert loglog_slope(spps, [0.1] * 4) == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match="positive errors"):
+        loglog_slope(spps, [0.1, 0.0, 0.1, 0.1])

@@ -8,8 +8,8 @@ noise-free: the distance in metres along each texel direction, ``far`` where not
 
 Light is rendered at a fixed spp (``render_probes``), or adaptively (``render_probes_adaptive``):
 in rounds of a few spp with distinct seeds until the SH coefficients' estimated relative
-error is within tolerance (``svlight.sh.convergence``); the cubemap is the mean of
-the rounds.
+error is within tolerance and no round dominates the variance (a heavy tail: then it keeps
+sampling; ``svlight.sh.convergence``); the cubemap is the mean of the rounds.
 """
 
 from __future__ import annotations
@@ -80,6 +80,7 @@ class AdaptiveLight:
     error_l2: float  # estimated RMS relative L2 error of the SH coefficients of degrees <= 2
     error_l5: float  # ... of degrees <= rule.lmax
     converged: bool  # both errors within tolerance at the rule's confidence (False: stopped at max_spp)
+    heavy_tail: bool = False  # one round dominated the variance when it stopped: the error estimate is not honest
 
 
 def render_cubemap_adaptive(
@@ -95,7 +96,7 @@ def render_cubemap_adaptive(
     rounds = len(coeffs)
     e2, e5 = rule.errors(np.asarray(coeffs))
     return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
-                         rule.within(np.asarray(coeffs)))
+                         rule.within(np.asarray(coeffs)), rule.heavy_tailed(np.asarray(coeffs)))
 
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,

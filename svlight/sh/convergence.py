@@ -17,6 +17,16 @@ rounds has ν (R − 1). Their ratio is F-distributed, so ``error_bound`` scales
 ``q`` quantile of F(ν, ν (R − 1)): stopping when the 0.95 bound is within tolerance leaves
 ~95% of probes within it, where stopping on the RMS would leave barely more than half (and
 few rounds, whose variance estimate is itself noisy, are penalised).
+
+All of this assumes light tails. A heavy-tailed estimate (a firefly: a rare path of huge
+weight, e.g. the sun reached only by BSDF sampling behind glass) breaks it: most rounds miss
+the rare paths, their spread underestimates the error, and the one round that hits one
+carries most of the between-round variance. ``dominant_round`` tests for that round: each
+round's squared distance from the mean of the others, over the others' summed variance, is
+~F(ν, ν (R − 2)) for light tails; the largest of R is compared with the 1 − α/R quantile
+(Bonferroni over the rounds, α = ``HEAVY_TAIL_ALPHA``). A probe with such a round is not
+converged whatever its estimate says (``StopRule.within``): it keeps sampling, which averages
+the rare paths in, and is flagged if it reaches ``max_spp`` so.
 """
 
 from __future__ import annotations
@@ -29,6 +39,7 @@ from scipy.stats import f as f_dist
 from svlight.sh.basis import n_coeffs
 
 SEED_MASK = 0xFFFFFFFF
+HEAVY_TAIL_ALPHA = 1e-3  # false-alarm rate of dominant_round on light-tailed (Gaussian) rounds
 
 
 def round_seed(seed: int, round_index: int) -> int:
@@ -40,10 +51,10 @@ def round_seed(seed: int, round_index: int) -> int:
 
 def loglog_slope(spps, errors) -> float:
     """Least-squares slope of log(error) against log(spp); -0.5 for an unbiased estimate without heavy tails."""
-    x, y = np.log(np.asarray(spps, np.float64)), np.log(np.asarray(errors, np.float64))
-    if len(x) < 2 or not np.all(np.isfinite(y)):
-        raise ValueError(f"need >= 2 positive errors to fit a slope, got {list(errors)}")
-    return float(np.polyfit(x, y, 1)[0])
+    e = np.asarray(errors, np.float64)
+    if len(e) < 2 or len(e) != len(spps) or not np.all(np.isfinite(e) & (e > 0.0)):
+        raise ValueError(f"need >= 2 positive errors (one per spp) to fit a slope, got {list(errors)}")
+    return float(np.polyfit(np.log(np.asarray(spps, np.float64)), np.log(e), 1)[0])
 
 
 def _moments(rounds: np.ndarray, lmax: int) -> tuple[float, np.ndarray]:
@@ -77,6 +88,34 @@ def error_bound(rounds: np.ndarray, lmax: int, q: float | None = 0.95) -> float:
     return float(np.sqrt(total / mean_sq))
 
 
+def dominant_round(rounds: np.ndarray, lmax: int, alpha: float = HEAVY_TAIL_ALPHA) -> int | None:
+    """Index of a round whose distance from the others is too large for light-tailed noise, or None (R < 4: None).
+
+    The statistic of round r is |c_r - mean of the others|² / (Σ variances of the others · R / (R − 1)),
+    F(ν, ν (R − 2))-distributed for Gaussian rounds with ν the Satterthwaite degrees of freedom.
+    """
+    rounds = np.asarray(rounds, np.float64)
+    n = rounds.shape[0] if rounds.ndim == 3 else 0
+    if n < 4:
+        return None
+    part = rounds[:, : n_coeffs(lmax)].reshape(n, -1)
+    total, total_sq = part.sum(axis=0), (part**2).sum(axis=0)
+    others_mean = (total[None] - part) / (n - 1)
+    # Variance of the other n - 1 rounds per coefficient (ddof 1), from running sums.
+    others_var = ((total_sq[None] - part**2) - (n - 1) * others_mean**2) / (n - 2)
+    others_var = np.maximum(others_var, 0.0)
+    var_sum = others_var.sum(axis=1)
+    dist = ((part - others_mean) ** 2).sum(axis=1)
+    stat = dist / np.maximum(var_sum * n / (n - 1), 1e-300)
+    _, var = _moments(rounds, lmax)
+    if float(var.sum()) <= 0.0:
+        return None
+    dof = float(var.sum()) ** 2 / float(np.sum(var**2))
+    limit = float(f_dist.ppf(1.0 - alpha / n, dof, dof * (n - 2)))
+    worst = int(np.argmax(stat))
+    return worst if stat[worst] > limit else None
+
+
 @dataclass(frozen=True)
 class StopRule:
     """Rounds of ``round_spp`` until both errors are within tolerance (after ``min_rounds``) or ``max_spp``."""
@@ -106,10 +145,15 @@ class StopRule:
         """Estimated RMS errors (degrees ≤ 2, degrees ≤ lmax) of the rounds so far."""
         return relative_error(rounds, 2), relative_error(rounds, self.lmax)
 
+    def heavy_tailed(self, rounds: np.ndarray) -> bool:
+        """One round dominates the between-round variance (``dominant_round``): the error estimate is not honest."""
+        return dominant_round(rounds, self.lmax) is not None
+
     def within(self, rounds: np.ndarray) -> bool:
-        """Both errors' ``confidence`` quantiles are within their tolerances."""
+        """Both errors' ``confidence`` quantiles are within their tolerances, and no round dominates."""
         return (error_bound(rounds, 2, self.confidence) <= self.tol_l2
-                and error_bound(rounds, self.lmax, self.confidence) <= self.tol_l5)
+                and error_bound(rounds, self.lmax, self.confidence) <= self.tol_l5
+                and not self.heavy_tailed(rounds))
 
     def done(self, rounds: np.ndarray) -> bool:
         n = len(rounds)

@@ -55,10 +55,10 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
                         tol_l2=cfg.tol_l2, tol_l5=cfg.tol_l5, confidence=cfg.confidence)
         adaptive = render_probes_adaptive(inputs.record, probes, rule, **scene_args)
         out = [(a.light, depth) for a, depth in adaptive]
-        stats = [(a.spp, a.error_l2, a.error_l5, a.converged) for a, _ in adaptive]
+        stats = [(a.spp, a.error_l2, a.error_l5, a.converged, a.heavy_tail) for a, _ in adaptive]
     else:
         out = render_probes(inputs.record, probes, spp=cfg.spp, **scene_args)
-        stats = [(cfg.spp, None, None, True)] * len(out)  # no error estimate at a fixed spp (null)
+        stats = [(cfg.spp, None, None, True, None)] * len(out)  # no error estimate at a fixed spp (null)
     seconds = (time.perf_counter() - t0) / max(1, len(probes))
     light = np.stack([o[0] for o in out]).astype(np.float32)
     depth = np.stack([o[1] for o in out]).astype(np.float32)
@@ -68,11 +68,11 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     ctx.write_arrays({"light": light, "depth": depth})
     rows = []
     for i, (pid, _) in enumerate(ctx.params["probes"]):
-        spp, err_l2, err_l5, converged = stats[i]
+        spp, err_l2, err_l5, converged, heavy_tail = stats[i]
         rows.append({
             "item_id": pid, "probe_id": pid, "image_id": ctx.unit_id, "index": i, "face_size": cfg.face_size,
             "spp": spp, "sampling": cfg.sampling, "sh_error_l2": err_l2, "sh_error_l5": err_l5,
-            "converged": converged, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
+            "converged": converged, "heavy_tail": heavy_tail, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
             "depth_min": float(depth[i].min()), "far_fraction": float(np.mean(depth[i] >= cfg.far_m)),
             "render_s": seconds,
         })
@@ -81,7 +81,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
 
 STAGE = Stage(
     name="render_probes",
-    version=2,
+    version=3,  # 3: heavy-tail flag, adaptive stop rule not fooled by a dominant round
     inputs=("probe_sampling", "render_camera", "lights"),
     config=("probes",),
     unit="image (its probes)",
