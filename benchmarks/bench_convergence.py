@@ -8,7 +8,8 @@ Scenes, one of each source style, all lit by a sunsky panorama through their win
   sun), loaded through the XML source like any user scene.
 
 Per scene and integrator (``volpath``, the default, and Mitsuba's ``path``): probe SH relative L2
-error of degrees <= 2 and <= 5 (median over ``--seeds``) and camera relative MSE at each spp,
+error of degrees <= 2 and <= 5 (median over ``--seeds``, with the process CPU per sample) and camera
+relative MSE at each spp,
 against a reference that is itself checked: two independent ``volpath`` references of
 ``--ref-spp`` each, whose distance is printed next to what their own between-round variance
 predicts (``ref ok`` when within 3 sigma). Errors are printed raw and with the mean reference's
@@ -164,15 +165,18 @@ def probe_rows(house: House, args, integrators: list[str]) -> list[dict]:
         for name in integrators:
             integ = mi.load_dict(integrator_dict(name))
             e2, e5 = [], []
+            cpu0 = time.process_time()
             for spp in spps:
                 cs = [probe_coeffs(scene, i, integ, spp, 100 * s + spp) for s in range(args.seeds)]
                 e2.append(med(sh_error(c, ref, 2) for c in cs))
                 e5.append(med(sh_error(c, ref, 5) for c in cs))
+            cpu_us = (time.process_time() - cpu0) / (args.seeds * sum(spps) * 6 * args.face**2) * 1e6
             per_round = [sh_error(probe_coeffs(scene, i, integ, spps[0], round_seed(7 + i, r)), ref, 5)
                          for r in range(args.rounds)]
             rows.append({"probe": i, "integrator": name, "spps": spps, "l2": e2, "l5": e5, "floor": floor,
                          "slope": loglog_slope(spps, floor_corrected(e5, floor)),
-                         "outlier": max(per_round) / med(per_round), "gap": gap, "ref_ok": ref_ok})
+                         "outlier": max(per_round) / med(per_round), "gap": gap, "ref_ok": ref_ok,
+                         "cpu_us": cpu_us})
     return rows
 
 
@@ -222,7 +226,7 @@ def main() -> None:
             for r in probe_rows(house, args, integrators):
                 errs = " ".join(f"{s}:{e2:.4f}/{e5:.4f}" for s, e2, e5 in zip(r["spps"], r["l2"], r["l5"]))
                 print(f"  probe {r['probe']} {r['integrator']:8s} SH err l<=2/l<=5 at spp {errs}; slope l<=5 "
-                      f"{r['slope']:+.2f}; outlier x{r['outlier']:.1f}; refs {r['gap']:.4f} apart "
+                      f"{r['slope']:+.2f}; outlier x{r['outlier']:.1f}; {r['cpu_us']:.2f} us CPU/sample; refs {r['gap']:.4f} apart "
                       f"({'ref ok' if r['ref_ok'] else 'REFS DISAGREE'}, floor {r['floor']:.4f})", flush=True)
             if not args.no_camera:
                 for r in camera_rows(house, args, integrators):

@@ -19,12 +19,15 @@ scaled tolerance needs the spp a 64² probe needs at the configured one.
     python benchmarks/bench_dataset_cost.py [--houses 3] [--paper]
     python benchmarks/bench_dataset_cost.py --adaptive-check [--houses 6] [--tol-l5 0.01 --tol-l2 0.005]
     python benchmarks/bench_dataset_cost.py --calibrate [--houses 4]
+    python benchmarks/bench_dataset_cost.py --budget [--houses 4]
 
 ``--adaptive-check``: adaptive probes against references on every probe of the houses: the share
 whose measured error is within the tolerance, and the spp they chose.
 ``--calibrate``: at the paper's probe size (64²), the SH error the paper's fixed 1,024 spp reaches,
 from the between-round variance of 8 rounds of 32 spp per probe (unbiased: path tracing is); its
 median over probes is the default ``probes.tol_l2`` / ``tol_l5``.
+``--budget``: the paper network's SH MAE (degree 0, 1, 2-5) relative to these probes' coefficients,
+and how far below it the label-noise budget (``BUDGET_L5``, l <= 5 relative L2) lies.
 """
 
 from __future__ import annotations
@@ -255,6 +258,46 @@ def calibrate(houses: list[House], rounds: int = 8, round_spp: int = 32) -> None
           f"{med(e2):.4f}, l<=5 {med(e5):.4f} (quartiles l<=5 {np.percentile(e5, 25):.4f}-{np.percentile(e5, 75):.4f})")
 
 
+# The paper's best network (Garon et al. 2019, loss-ablation table): SH MAE per degree group on its coefficients.
+PAPER_NETWORK_MAE = {"0": 0.449, "1": 0.336, "2-5": 0.146}
+BUDGET_L5 = 0.01  # the label-noise budget: l <= 5 relative L2 error on 95% of probes (docs/render_calibration.md)
+
+
+def budget(houses: list[House], face: int = 16, spp: int = 256) -> None:
+    """The paper network's error relative to this project's probe coefficients, and the budget's margin under it.
+
+    Per probe: the mean |c| of each degree group (over its coefficients and RGB, as the MAE is taken);
+    the network's relative MAE = its MAE / that; its l <= 5 relative L2 error, reading the MAE as
+    a Gaussian error's (RMS = MAE * sqrt(pi / 2)) on each coefficient of the group.
+    """
+    from svlight.evaluate.metrics import DEGREE_GROUPS
+    from svlight.sh.basis import degrees
+
+    deg = degrees(5)
+    groups = {g: np.isin(deg, d) for g, d in DEGREE_GROUPS.items()}
+    rel_mae = {g: [] for g in groups}
+    rel_l2 = []
+    for house in houses:
+        scene, n = probe_scene(house, face)
+        for i in range(n):
+            c = project_cubemap(render_cubemap(scene, i, spp, 31 + i), 5).astype(np.float64)
+            sq = 0.0
+            for g, mask in groups.items():
+                rel_mae[g].append(PAPER_NETWORK_MAE[g] / float(np.abs(c[mask]).mean()))
+                sq += mask.sum() * c.shape[1] * (PAPER_NETWORK_MAE[g] * np.sqrt(np.pi / 2)) ** 2
+            rel_l2.append(float(np.sqrt(sq) / np.linalg.norm(c)))
+    print(f"{len(rel_l2)} probes (6x{face}^2, {spp} spp, {ProbesConfig().integrator}); the paper network's error "
+          f"relative to their coefficients:")
+    for g in groups:
+        v = np.asarray(rel_mae[g])
+        print(f"  degree {g}: MAE {PAPER_NETWORK_MAE[g]} / mean |c| = median {np.median(v):.2f} "
+              f"(5th percentile {np.percentile(v, 5):.2f}, 95th {np.percentile(v, 95):.2f})")
+    v = np.asarray(rel_l2)
+    print(f"  l <= 5 relative L2 (Gaussian reading): median {np.median(v):.2f}, 5th percentile "
+          f"{np.percentile(v, 5):.2f}; budget {BUDGET_L5} is {np.percentile(v, 5) / BUDGET_L5:.0f}x below the "
+          f"5th percentile, {np.median(v) / BUDGET_L5:.0f}x below the median")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--houses", type=int, default=3, help="houses (one image with 4 probes each)")
@@ -267,11 +310,14 @@ def main() -> None:
     ap.add_argument("--tol-l2", type=float, default=None, help="adaptive tolerance at 64^2 (default: config)")
     ap.add_argument("--tol-l5", type=float, default=None)
     ap.add_argument("--calibrate", action="store_true", help="measure the default tolerances (64^2 probes)")
+    ap.add_argument("--budget", action="store_true", help="the paper network's SH error relative to these probes")
     args = ap.parse_args()
     activate(choose_variant())
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start", flush=True)
     if args.calibrate:
         return calibrate(houses_from(args.first_house, args.houses))
+    if args.budget:
+        return budget(houses_from(args.first_house, args.houses))
     w, hgt, face = (PAPER_W, PAPER_H, PAPER_FACE) if args.paper else (PAPER_W // 2, PAPER_H // 2, 16)
     cfg, k = ProbesConfig(), PAPER_FACE / face
     rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,

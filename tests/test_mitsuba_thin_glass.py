@@ -208,3 +208,36 @@ def test_adaptive_probe_behind_glass_flags_mitsubas_path_and_converges_with_volp
     vol, vol_err = got["volpath"]
     assert vol.converged and not vol.heavy_tail and vol.spp < rule.max_spp
     assert vol_err <= rule.tol_l5
+
+
+_GLAZED_SCRIPT = """
+import sys
+import numpy as np
+sys.path.insert(0, {tests!r})
+from render_scenes import tilted_frame, use_render_variant
+use_render_variant()
+from glass_scenes import PROBE, sun_sky, window_room
+from svlight.mitsuba.camera_render import render_camera
+from svlight.mitsuba.probe_render import render_probes
+record, env = window_room(with_pane=True), sun_sky()
+((light, _),) = render_probes(record, [(PROBE, tilted_frame())], n=8, spp=16, seed=9, environment=env)
+pose = {{"origin": [0.5, 1.4, 0.4], "target": [2.0, 1.2, 3.0], "up": [0, 1, 0], "fov_deg": 70.0}}
+rgb = render_camera(record, pose, width=16, height=12, spp=8, seed=9, environment=env, aov_spp=1)["rgb"]
+np.savez(sys.argv[1], light=light, rgb=rgb)
+"""
+
+
+def test_glazed_renders_are_bit_identical_across_processes(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = _GLAZED_SCRIPT.format(tests=str(Path(__file__).parent))
+    out = []
+    for name in ("a", "b"):
+        subprocess.run([sys.executable, "-c", code, str(tmp_path / f"{name}.npz")], check=True, timeout=300)
+        with np.load(tmp_path / f"{name}.npz") as f:
+            out.append({k: f[k] for k in f.files})
+    for key in ("light", "rgb"):
+        assert out[0][key].tobytes() == out[1][key].tobytes(), key
+        assert np.all(np.isfinite(out[0][key])) and out[0][key].max() > 0
