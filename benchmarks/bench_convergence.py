@@ -4,6 +4,8 @@ Scenes, one of each source style, all lit by a sunsky panorama through their win
 
 - ``boxes``: a procedural boxes-style house (open windows, no glass);
 - ``homes``: a procedural homes-style house with its thin-glass panes (``procedural.glass_panes``);
+- ``homes_open``: the same house, lights, views and probes with the panes left out (the issue's
+  "within 1.5x of the house without panes");
 - ``xml``: a Mitsuba XML window room written here (a ``thindielectric`` pane, an ``envmap`` sky with a
   sun), loaded through the XML source like any user scene.
 
@@ -43,7 +45,7 @@ from svlight.mitsuba.camera_render import render_camera  # noqa: E402
 from svlight.mitsuba.integrators import integrator_dict  # noqa: E402
 from svlight.mitsuba.panorama import sunsky_panorama  # noqa: E402
 from svlight.mitsuba.probe_render import render_cubemap  # noqa: E402
-from svlight.mitsuba.scene_builder import build_scene  # noqa: E402
+from svlight.mitsuba.scene_builder import build_scene, shape_index_from_id  # noqa: E402
 from svlight.mitsuba.sensors import camera_frame, cubemap_sensor  # noqa: E402
 from svlight.mitsuba.thin_glass import shadow_passing_shapes  # noqa: E402
 from svlight.mitsuba.variant import activate, choose_variant  # noqa: E402
@@ -121,15 +123,24 @@ def xml_house(folder: Path, rng: np.random.Generator) -> House:
     return House(record, np.ones(len(record.shapes)), env, pose, [(np.array([0.8, 1.2, 1.5]), frame)])
 
 
-def scene_houses(names: list[str], folder: Path, seed: int) -> dict[str, House]:
+SCENES = ("boxes", "homes", "homes_open", "xml")
+
+
+def scene_houses(names: list[str], folder: Path, seed: int) -> dict[str, tuple[House, list[int]]]:
+    """(house, shape indices left out) per scene name; ``homes_open`` is ``homes`` with its panes left out."""
     out = {}
     for name in names:
         if name == "xml":
-            out[name] = xml_house(folder / "xml", np.random.default_rng(seed))
+            out[name] = (xml_house(folder / "xml", np.random.default_rng(seed)), [])
         elif name in ("boxes", "homes"):
-            out[name] = houses_from(seed, 1, style=name)[0]
+            out[name] = (houses_from(seed, 1, style=name)[0], [])
+        elif name == "homes_open":
+            house = houses_from(seed, 1, style="homes")[0]
+            scene = build_scene(house.record)
+            panes = {shape_index_from_id(sid) for sid in shadow_passing_shapes(scene)}
+            out[name] = (house, sorted(panes))
         else:
-            raise SystemExit(f"unknown scene {name!r}: choose from boxes, homes, xml")
+            raise SystemExit(f"unknown scene {name!r}: choose from {', '.join(SCENES)}")
     return out
 
 
@@ -149,11 +160,12 @@ def floor_corrected(errors: list[float], floor: float) -> list[float]:
     return [float(np.sqrt(e * e - floor * floor)) if e > floor else e for e in errors]
 
 
-def probe_rows(house: House, args, integrators: list[str]) -> list[dict]:
+def probe_rows(house: House, removed: list[int], args, integrators: list[str]) -> list[dict]:
     spps = [int(s) for s in args.spps.split(",")]
     rows = []
     sensors = [cubemap_sensor(p, f, args.face, 32, 0) for p, f in house.probes[: args.probes]]
-    scene = build_scene(house.record, emission_scale=house.scale, environment=house.env, sensors=sensors)
+    scene = build_scene(house.record, emission_scale=house.scale, environment=house.env, sensors=sensors,
+                        removed=removed)
     vol = mi.load_dict(integrator_dict("volpath"))
     for i in range(len(sensors)):
         ref_a, err_a = reference(scene, i, vol, args.ref_spp, 10_000 + i)
@@ -180,10 +192,10 @@ def probe_rows(house: House, args, integrators: list[str]) -> list[dict]:
     return rows
 
 
-def camera_rows(house: House, args, integrators: list[str]) -> list[dict]:
+def camera_rows(house: House, removed: list[int], args, integrators: list[str]) -> list[dict]:
     spps = [int(s) for s in args.camera_spps.split(",")]
     w, h = (int(x) for x in args.camera.split("x"))
-    kw = dict(width=w, height=h, emission_scale=house.scale, environment=house.env, aov_spp=1)
+    kw = dict(width=w, height=h, emission_scale=house.scale, environment=house.env, aov_spp=1, removed=removed)
     ref_a = render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=901, integrator="volpath", **kw)["rgb"]
     ref_b = render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=902, integrator="volpath", **kw)["rgb"]
     ref = 0.5 * (ref_a.astype(np.float64) + ref_b)
@@ -200,7 +212,7 @@ def camera_rows(house: House, args, integrators: list[str]) -> list[dict]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenes", default="boxes,homes,xml")
+    ap.add_argument("--scenes", default="boxes,homes,xml", help=f"comma-separated, of {', '.join(SCENES)}")
     ap.add_argument("--integrators", default="volpath,path")
     ap.add_argument("--seed", type=int, default=0, help="first procedural house / XML sky seed")
     ap.add_argument("--face", type=int, default=8)
@@ -219,17 +231,17 @@ def main() -> None:
     t0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:
         houses = scene_houses(args.scenes.split(","), Path(tmp), args.seed)
-        for name, house in houses.items():
-            panes = len(shadow_passing_shapes(build_scene(house.record)))
-            print(f"\n== {name}: {house.record.house_id}, {len(house.record.shapes)} shapes, {panes} that pass shadow "
-                  f"rays (thin glass)", flush=True)
-            for r in probe_rows(house, args, integrators):
+        for name, (house, removed) in houses.items():
+            panes = len(shadow_passing_shapes(build_scene(house.record, removed=removed)))
+            print(f"\n== {name}: {house.record.house_id}, {len(house.record.shapes) - len(removed)} shapes, {panes} "
+                  f"that pass shadow rays (thin glass)", flush=True)
+            for r in probe_rows(house, removed, args, integrators):
                 errs = " ".join(f"{s}:{e2:.4f}/{e5:.4f}" for s, e2, e5 in zip(r["spps"], r["l2"], r["l5"]))
                 print(f"  probe {r['probe']} {r['integrator']:8s} SH err l<=2/l<=5 at spp {errs}; slope l<=5 "
                       f"{r['slope']:+.2f}; outlier x{r['outlier']:.1f}; {r['cpu_us']:.2f} us CPU/sample; refs {r['gap']:.4f} apart "
                       f"({'ref ok' if r['ref_ok'] else 'REFS DISAGREE'}, floor {r['floor']:.4f})", flush=True)
             if not args.no_camera:
-                for r in camera_rows(house, args, integrators):
+                for r in camera_rows(house, removed, args, integrators):
                     errs = " ".join(f"{s}:{e:.5f}" for s, e in zip(r["spps"], r["mse"]))
                     print(f"  camera  {r['integrator']:8s} rel MSE at spp {errs}; slope {r['slope']:+.2f} "
                           f"(-1 healthy); reference floor {r['floor']:.5f}", flush=True)

@@ -58,6 +58,9 @@ from svlight.sh.projection import project_cubemap
 
 PAPER_IMAGES = 26_800
 PAPER_W, PAPER_H, PAPER_FACE = 640, 480, 64
+# The paper's best network (Garon et al. 2019, loss-ablation table): SH MAE per degree group on its coefficients.
+PAPER_NETWORK_MAE = {"0": 0.449, "1": 0.336, "2-5": 0.146}
+BUDGET_L5 = 0.01  # the label-noise budget: l <= 5 relative L2 error on 95% of probes (docs/render_calibration.md)
 med = statistics.median
 
 
@@ -160,7 +163,8 @@ def render_b(scene, i: int, cfg: ProbesConfig, rule: StopRule, seed: int):
     return render_cubemap(scene, i, cfg.spp, seed), cfg.spp, True
 
 
-def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_spp: int, seed: int) -> list[dict]:
+def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_spp: int, seed: int,
+               sweep: tuple[int, ...] = ()) -> list[dict]:
     scene, n = probe_scene(house, face)
     rows = []
     for i in range(n):
@@ -168,9 +172,13 @@ def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_s
         paper, cpu_a = cpu(lambda: render_cubemap(scene, i, 1024, seed + i))
         (light_b, spp_b, _), cpu_b = cpu(lambda: render_b(scene, i, cfg, rule, seed + 50 + i))
         c_a, c_b = project_cubemap(paper, 5), project_cubemap(light_b, 5)
-        rows.append({"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": spp_b, "ref_l5": ref_err,
-                     "a_l2": sh_error(c_a, c_ref, 2), "a_l5": sh_error(c_a, c_ref, 5),
-                     "b_l2": sh_error(c_b, c_ref, 2), "b_l5": sh_error(c_b, c_ref, 5)})
+        row = {"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": spp_b, "ref_l5": ref_err,
+               "a_l2": sh_error(c_a, c_ref, 2), "a_l5": sh_error(c_a, c_ref, 5),
+               "b_l2": sh_error(c_b, c_ref, 2), "b_l5": sh_error(c_b, c_ref, 5), "sweep": {}}
+        for spp in sweep:  # other fixed spp, for choosing the default
+            light, seconds = cpu(lambda: render_cubemap(scene, i, spp, seed + 70 + i + spp))
+            row["sweep"][spp] = {"cpu": seconds, "l5": sh_error(project_cubemap(light, 5), c_ref, 5)}
+        rows.append(row)
     return rows
 
 
@@ -189,7 +197,8 @@ def cost(args, w: int, hgt: int, face: int, rule: StopRule) -> None:
         print(f"house {j} camera: (a) CPU {c['cpu_a']:.1f} s rel MSE {c['err_a']:.5f}; denoised: " + ", ".join(
             f"{s} spp CPU {d['cpu']:.1f} s rel MSE {d['err']:.5f} (raw {d['err_raw']:.5f})"
             for s, d in c["denoised"].items()), flush=True)
-        rows = probe_part(house, face, probe_cfg, rule, args.probe_ref_spp, seed=1000 * j)
+        rows = probe_part(house, face, probe_cfg, rule, args.probe_ref_spp, seed=1000 * j,
+                          sweep=tuple(int(x) for x in args.probe_sweep.split(",") if x))
         probes += rows
         for r in rows:
             print(f"house {j} probe: CPU (a) {r['cpu_a']:.2f} s (b) {r['cpu_b']:.2f} s at {r['spp_b']} spp; SH err "
@@ -215,6 +224,21 @@ def cost(args, w: int, hgt: int, face: int, rule: StopRule) -> None:
         a, b = [p[f"a_l{l}"] for p in probes], [p[f"b_l{l}"] for p in probes]
         print(f"  probe SH rel L2 l<={l} over {len(probes)} probes: median (a) {med(a):.4f} (b) {med(b):.4f}, "
               f"mean (a) {np.mean(a):.4f} (b) {np.mean(b):.4f}")
+    # The budget is for 64^2 probes; a coefficient's noise falls as 1 / sqrt(texels x spp), so at this face size
+    # the same spp meets BUDGET_L5 * 64 / face. The measured error includes the reference's own.
+    limit = BUDGET_L5 * PAPER_FACE / face
+    for k in ("a", "b"):
+        within = [p[f"{k}_l5"] <= limit for p in probes]
+        print(f"  ({k}) probes within the label-noise budget (l<=5 {BUDGET_L5:.0%} at {PAPER_FACE}^2 = {limit:.3f} at "
+              f"{face}^2, measured against the references): {sum(within)}/{len(probes)} ({np.mean(within):.0%}); "
+              f"95th percentile l<=5 {np.percentile([p[f'{k}_l5'] for p in probes], 95):.4f}; references' own l<=5 "
+              f"median {med(p['ref_l5'] for p in probes):.4f}")
+    for spp in probes[0]["sweep"] if probes else ():
+        errs = [p["sweep"][spp]["l5"] for p in probes]
+        within = [e <= limit for e in errs]
+        print(f"  fixed {spp:4d} spp probes: 4 probes {4 * med(p['sweep'][spp]['cpu'] for p in probes) * probe_scale:6.1f} "
+              f"s; within the budget {sum(within)}/{len(probes)} ({np.mean(within):.0%}); 95th percentile l<=5 "
+              f"{np.percentile(errs, 95):.4f}, median {med(errs):.4f}")
 
 
 def adaptive_check(args, face: int, rule: StopRule) -> None:
@@ -256,11 +280,6 @@ def calibrate(houses: list[House], rounds: int = 8, round_spp: int = 32) -> None
             print(f"  probe {len(e5):2d}: 1,024-spp SH error l<=2 {e2[-1]:.4f}, l<=5 {e5[-1]:.4f}", flush=True)
     print(f"paper 1,024 spp at {PAPER_FACE}^2 on {len(e5)} probes: median SH relative error l<=2 "
           f"{med(e2):.4f}, l<=5 {med(e5):.4f} (quartiles l<=5 {np.percentile(e5, 25):.4f}-{np.percentile(e5, 75):.4f})")
-
-
-# The paper's best network (Garon et al. 2019, loss-ablation table): SH MAE per degree group on its coefficients.
-PAPER_NETWORK_MAE = {"0": 0.449, "1": 0.336, "2-5": 0.146}
-BUDGET_L5 = 0.01  # the label-noise budget: l <= 5 relative L2 error on 95% of probes (docs/render_calibration.md)
 
 
 def budget(houses: list[House], face: int = 16, spp: int = 256) -> None:
@@ -306,6 +325,7 @@ def main() -> None:
     ap.add_argument("--camera-ref-spp", type=int, default=1024)
     ap.add_argument("--probe-ref-spp", type=int, default=8192)
     ap.add_argument("--sweep", default="32,128", help="camera spp also measured denoised (comma-separated)")
+    ap.add_argument("--probe-sweep", default="", help="fixed probe spp also measured (comma-separated)")
     ap.add_argument("--adaptive-check", action="store_true", help="adaptive probes vs references")
     ap.add_argument("--tol-l2", type=float, default=None, help="adaptive tolerance at 64^2 (default: config)")
     ap.add_argument("--tol-l5", type=float, default=None)

@@ -20,6 +20,7 @@ from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict
 from svlight.mitsuba.probe_render import render_cubemap, render_probe, render_probes
 from svlight.mitsuba.scene_builder import build_scene, mitsuba_scene_dict
 from svlight.mitsuba.sensors import cubemap_sensor
+from svlight.scenes.record import Material
 from svlight.mitsuba.thin_glass import (fresnel_reflectance, passes_shadow_rays, shadow_passing_shapes,
                                         thin_glass_transmittance)
 from svlight.sh.convergence import loglog_slope
@@ -113,22 +114,26 @@ def test_sun_through_the_pane_equals_the_open_window_times_the_fresnel_transmitt
     assert np.all(blocked.mean(axis=0) < 0.01 * model.mean(axis=0))
 
 
-def test_volpath_agrees_with_mitsubas_path_behind_a_reflecting_pane():
+@pytest.mark.parametrize("glazing", ["thin_glass", "half_opaque_curtain"])
+def test_volpath_agrees_with_mitsubas_path_behind_a_reflecting_pane(glazing):
     """Sky and an outdoor area light seen through a reflecting pane: NEE through glass + MIS is unbiased.
 
     ``path`` reaches the outdoor light only by BSDF sampling (its shadow rays are blocked), so
     its estimate does not depend on the MIS weights of light found behind the pane; a double
-    count or a gap between the two strategies in ``volpath`` would show as a bias.
+    count or a gap between the two strategies in ``volpath`` would show as a bias. The curtain
+    (a diffuse of opacity 0.5: Mitsuba's ``mask``) passes shadow rays with 1 - opacity.
     """
     panel = quad((2.0, 2.2, 4.0), (0.4, 0, 0), (0, 0.4, 0), name="outdoor_light", label="light", emission=(20.0,) * 3)
     record = window_room(with_pane=True)  # (x × y) = +Z: the panel needs to face -Z, into the window
+    if glazing == "half_opaque_curtain":
+        record.shapes[-1].material = Material(kind="diffuse", base_color=(0.8, 0.8, 0.8), opacity=0.5)
     panel.faces = panel.faces[:, ::-1].copy()
     record.shapes.append(panel)
     env = {"type": "constant", "radiance": (0.6, 0.6, 0.6)}
     scene = build_scene(record, environment=env, sensors=[cubemap_sensor(PROBE, tilted_frame(), N, 64, 0)])
     vol = _face_means(scene, "volpath", 12, 128, 500)
     ref = _face_means(scene, "path", 12, 512, 600)
-    assert np.all(vol.mean(axis=0) > 0.02)
+    assert np.all(vol.mean(axis=0) > 0.005)
     assert np.all(_z_scores(vol, ref) < 3.0), (vol.mean(axis=0), ref.mean(axis=0))
 
 
