@@ -44,7 +44,7 @@ from svlight.pipeline.config_schema import CameraRenderConfig, LightsConfig, Pro
 from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.denoise import denoise
-from svlight.mitsuba.integrators import integrator_dict
+from svlight.mitsuba.integrators import integrator_dict, resolve_integrator
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
 from svlight.placement.probe_points import sample_probes
@@ -144,7 +144,8 @@ def probe_scene(house: House, face: int, integrator: str | None = None):
     """The house's probes as sensors of one scene, rendered with ``integrator`` (default: the configured one)."""
     sensors = [cubemap_sensor(p, f, face, 32, 0) for p, f in house.probes]
     return build_scene(house.record, emission_scale=house.scale, environment=house.env,
-                       integrator=integrator_dict(integrator or ProbesConfig().integrator, -1),
+                       integrator=integrator_dict(resolve_integrator(integrator or ProbesConfig().integrator,
+                                                                     house.record), -1),
                        sensors=sensors), len(sensors)
 
 
@@ -322,6 +323,8 @@ def main() -> None:
     ap.add_argument("--houses", type=int, default=3, help="houses (one image with 4 probes each)")
     ap.add_argument("--first-house", type=int, default=0)
     ap.add_argument("--paper", action="store_true", help="640x480 camera, 64^2 probes (slow)")
+    ap.add_argument("--camera-div", type=int, default=2, help="camera at 640x480 / this (without --paper)")
+    ap.add_argument("--face", type=int, default=16, help="probe face size (without --paper)")
     ap.add_argument("--camera-ref-spp", type=int, default=1024)
     ap.add_argument("--probe-ref-spp", type=int, default=8192)
     ap.add_argument("--sweep", default="32,128", help="camera spp also measured denoised (comma-separated)")
@@ -338,7 +341,8 @@ def main() -> None:
         return calibrate(houses_from(args.first_house, args.houses))
     if args.budget:
         return budget(houses_from(args.first_house, args.houses))
-    w, hgt, face = (PAPER_W, PAPER_H, PAPER_FACE) if args.paper else (PAPER_W // 2, PAPER_H // 2, 16)
+    w, hgt, face = ((PAPER_W, PAPER_H, PAPER_FACE) if args.paper else
+                    (PAPER_W // args.camera_div, PAPER_H // args.camera_div, args.face))
     cfg, k = ProbesConfig(), PAPER_FACE / face
     rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,
                     tol_l2=(args.tol_l2 or cfg.tol_l2) * k, tol_l5=(args.tol_l5 or cfg.tol_l5) * k,

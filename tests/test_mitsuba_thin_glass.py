@@ -16,7 +16,7 @@ from glass_scenes import PROBE, ROOM_HI, WINDOW_X, WINDOW_Y, pane, sun_sky, wind
 from render_scenes import box_room, quad, tilted_frame, use_render_variant
 
 from svlight.geometry.cubemap import texel_solid_angles
-from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict
+from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
 from svlight.mitsuba.probe_render import render_cubemap, render_probe, render_probes
 from svlight.mitsuba.scene_builder import build_scene, mitsuba_scene_dict
 from svlight.mitsuba.sensors import cubemap_sensor
@@ -72,7 +72,16 @@ def test_panes_and_masks_pass_shadow_rays_thick_glass_and_walls_do_not():
     record = window_room(with_pane=True)
     pane_index = [s.name for s in record.shapes].index("window_pane")
     assert shadow_passing_shapes(build_scene(record)) == [f"shape_{pane_index:05d}"]
-    assert DEFAULT_INTEGRATOR == "volpath"
+    assert DEFAULT_INTEGRATOR == "auto"
+    assert resolve_integrator("auto", record) == "volpath"  # thin glass: shadow rays must pass it
+    assert resolve_integrator("auto", record, removed=[pane_index]) == "path"  # nothing to pass: the cheaper one
+    assert resolve_integrator("auto", window_room(with_pane=False)) == "path"
+    curtain = window_room(with_pane=True)
+    curtain.shapes[pane_index].material = Material(kind="diffuse", opacity=0.5)
+    assert resolve_integrator("auto", curtain) == "volpath"
+    assert resolve_integrator("path", record) == "path"
+    with pytest.raises(ValueError, match="resolve 'auto' first"):
+        integrator_dict("auto")
 
 
 def _sun_room(sun_dir: np.ndarray, irradiance: float, glazed: bool) -> mi.Scene:
@@ -84,7 +93,7 @@ def _sun_room(sun_dir: np.ndarray, irradiance: float, glazed: bool) -> mi.Scene:
     """
     record = window_room(with_pane=False)
     frame = tilted_frame(200.0, -10.0)
-    d = mitsuba_scene_dict(record, integrator=integrator_dict(DEFAULT_INTEGRATOR),
+    d = mitsuba_scene_dict(record, integrator=integrator_dict("volpath"),
                            sensors=[cubemap_sensor(PROBE, frame, N, 64, 0)])
     d["sun"] = {"type": "directional", "direction": [float(x) for x in sun_dir],
                 "irradiance": {"type": "rgb", "value": [irradiance] * 3}}

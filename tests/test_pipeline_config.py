@@ -80,7 +80,7 @@ PAPER_DEFAULTS = [
     ("camera_render.width", 640),
     ("camera_render.height", 480),
     ("camera_render.spp", 512),
-    ("camera_render.integrator", "volpath"),  # a path tracer whose shadow rays pass thin window glass (issue 20)
+    ("camera_render.integrator", "auto"),  # path, or volpath (shadow rays pass window glass) where there is glass
     ("probe_sampling.border", 0.05),
     ("probe_sampling.offset_m", 0.10),
     ("probes.face_size", 64),

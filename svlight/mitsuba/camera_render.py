@@ -16,7 +16,7 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
-from svlight.mitsuba.integrators import CAMERA_AOVS, DEFAULT_INTEGRATOR, integrator_dict
+from svlight.mitsuba.integrators import CAMERA_AOVS, DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
 from svlight.mitsuba.errors import check_finite
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import expand_seeds, mitsuba_seed, pixel_directions, pose_frame, pose_sensor
@@ -69,7 +69,7 @@ def render_cameras(
         emission_scale=emission_scale,
         removed=removed,
         environment=environment,
-        integrator=integrator_dict(integrator, max_depth),
+        integrator=integrator_dict(resolve_integrator(integrator, record, removed), max_depth),
         sensors=[pose_sensor(p, width, height, spp, s) for p, s in zip(poses, seeds)],
     )
     aov = mi.load_dict({"type": "aov", "aovs": CAMERA_AOVS})

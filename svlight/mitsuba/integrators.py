@@ -1,6 +1,10 @@
 """Integrator dictionaries for ``mi.load_dict``.
 
-- ``volpath`` (the default): Mitsuba's volumetric path tracer. On surfaces it is the path
+- ``auto`` (the default): ``volpath`` for a scene with surfaces that shadow rays can pass
+  (thin glass, masks: ``resolve_integrator``), else ``path``, which renders the same
+  expectation at 1/1.47 of ``volpath``'s CPU per sample (a homes house, 16² probe faces,
+  process CPU; ``volpath`` traces full intersections in its shadow-ray loop).
+- ``volpath``: Mitsuba's volumetric path tracer. On surfaces it is the path
   tracer with next-event estimation and MIS, and in addition its shadow rays pass surfaces
   whose BSDF has a null component, weighted by ``BSDF.eval_null_transmission``: for
   ``thindielectric`` that is the pane's Fresnel transmittance at the shadow ray's own
@@ -21,23 +25,44 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
-INTEGRATORS = ("volpath", "path", "bdpt")
-DEFAULT_INTEGRATOR = "volpath"
+INTEGRATORS = ("auto", "volpath", "path", "bdpt")
+DEFAULT_INTEGRATOR = "auto"
 
 # The AOVs every camera render carries, in their film order: albedo (3),
 # depth = ray distance, 0 on a miss (1), shading normal in world space (3).
 CAMERA_AOVS = "albedo:albedo,depth:depth,normal:sh_normal"
 
 
-def integrator_dict(name: str = DEFAULT_INTEGRATOR, max_depth: int = -1) -> dict[str, Any]:
+def resolve_integrator(name: str, record: Any | None = None, removed: Iterable[int] = ()) -> str:
+    """The integrator that renders ``record`` for the configured ``name``: "auto" becomes "volpath" when the
+    record has built shapes that shadow rays pass (thin glass, opacity < 1), else "path"; others are kept."""
+    if name not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
+    if name != "auto":
+        return name
+    if record is None:
+        raise ValueError("integrator 'auto' needs the scene record to choose between volpath and path")
+    dropped = set(int(i) for i in removed)
+    for i, shape in enumerate(record.shapes):
+        m = shape.material
+        if i in dropped or shape.is_window or len(shape.faces) == 0 or m is None:
+            continue
+        if m.kind == "thin_dielectric" or m.opacity < 1.0:
+            return "volpath"
+    return "path"
+
+
+def integrator_dict(name: str = "volpath", max_depth: int = -1) -> dict[str, Any]:
     """Mitsuba integrator dict; "bdpt" is registered from ``svlight.mitsuba.bdpt`` on first use.
 
     ``max_depth=-1`` means unbounded paths ended by Russian roulette (a fixed 8 loses 2–3% of the energy in a closed bright room).
+    "auto" is resolved per scene first (``resolve_integrator``).
     """
-    if name not in INTEGRATORS:
-        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
+    if name not in INTEGRATORS or name == "auto":
+        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS[1:]} (resolve 'auto' first)")
     if name == "bdpt":
         from svlight.mitsuba.bdpt import register_bdpt  # imports Mitsuba plugins: only when asked for
 

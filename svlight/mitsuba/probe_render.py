@@ -23,10 +23,11 @@ import numpy as np
 
 from svlight.geometry.cubemap import texel_directions
 from svlight.mitsuba.errors import check_finite
-from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict
+from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
 from svlight.mitsuba.raycast import cast_rays
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
+from svlight.mitsuba.thin_glass import shadow_passing_shapes
 from svlight.sh.convergence import StopRule, round_seed
 from svlight.scenes.record import SceneRecord
 from svlight.sh.projection import project_cubemap
@@ -65,6 +66,8 @@ def render_probe(
 ) -> tuple[np.ndarray, np.ndarray]:
     """One probe in an already loaded scene -> (light ``[6,n,n,3]`` float32, depth ``[6,n,n]`` float32)."""
     sensor = mi.load_dict(cubemap_sensor(position, frame, n, spp, seed))
+    if integrator == "auto":  # the loaded scene, not a record: volpath where shadow rays can pass a surface
+        integrator = "volpath" if shadow_passing_shapes(scene) else "path"
     integ = mi.load_dict(integrator_dict(integrator, max_depth))
     light = render_cubemap(scene, sensor, spp, seed, integ)
     return light, probe_depth(scene, position, frame, n, far)
@@ -107,7 +110,7 @@ def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndar
         emission_scale=emission_scale,
         removed=removed,
         environment=environment,
-        integrator=integrator_dict(integrator, max_depth),
+        integrator=integrator_dict(resolve_integrator(integrator, record, removed), max_depth),
         sensors=[cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)],
         portals=portals,
     )

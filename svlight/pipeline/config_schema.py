@@ -155,8 +155,9 @@ class CamerasConfig:
                                   doc="rooms found by ray casting (sources without rooms) smaller than this are dropped")
 
 
-_INTEGRATOR_DOC = ("'volpath': shadow rays pass thin window panes with their Fresnel transmittance (exact); 'path' "
-                   "blocks them, so sun behind glass is a caustic (docs/render_calibration.md); 'bdpt' as 'path'")
+_INTEGRATOR_DOC = ("'auto': 'volpath' for scenes with thin glass or masks, else 'path'; 'volpath': shadow rays pass "
+                   "thin window panes with their Fresnel transmittance (exact); 'path' blocks them, so sun behind glass "
+                   "is a caustic (docs/render_calibration.md); 'bdpt' as 'path'")
 
 
 @dataclass
@@ -166,7 +167,7 @@ class CameraRenderConfig:
     spp: int = opt(128, range=(1, 1 << 20),
                    doc="RGB samples per pixel; 128 denoised match the paper's 512 noisy (relative MSE, 2 of 3 images) "
                        "(docs/render_calibration.md); the paper preset keeps 512")
-    integrator: str = opt("volpath", choices=("volpath", "path", "bdpt"), doc=_INTEGRATOR_DOC)
+    integrator: str = opt("auto", choices=("auto", "volpath", "path", "bdpt"), doc=_INTEGRATOR_DOC)
     max_depth: int = opt(-1, range=(-1, 1024), doc="-1 = Russian roulette (a fixed 8 loses 2-3% of the energy in a closed bright room)")
     denoise: str = opt("oidn", choices=("oidn", "none"),
                        doc="Open Image Denoise (HDR, albedo + normal AOVs) on the RGB image; 'none' keeps it raw")
@@ -185,7 +186,7 @@ class ProbeSamplingConfig:
 class ProbesConfig:
     face_size: int = opt(64, range=(2, 4096))
     spp: int = opt(1024, range=(1, 1 << 20), doc="samples per texel when sampling = 'fixed'")
-    integrator: str = opt("volpath", choices=("volpath", "path", "bdpt"), doc=_INTEGRATOR_DOC)
+    integrator: str = opt("auto", choices=("auto", "volpath", "path", "bdpt"), doc=_INTEGRATOR_DOC)
     max_depth: int = opt(-1, range=(-1, 1024))
     portals: bool = opt(False, doc="sample the outdoor environment through the windows (portal NEE; BDPT light "
                                    "subpaths start on them); unbiased, off by default: at equal time it wins in "

@@ -39,6 +39,7 @@ def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.mitsuba.camera_render import render_camera
     from svlight.mitsuba.denoise import denoise, device_for_variant
+    from svlight.mitsuba.integrators import resolve_integrator
     from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.camera_render
@@ -69,7 +70,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     return [{
         "image_id": ctx.unit_id, "scene_id": ctx.params["scene_id"], "house_id": ctx.params["house_id"],
         "width": cfg.width, "height": cfg.height, "spp": cfg.spp, "aov_spp": cfg.aov_spp,
-        "integrator": cfg.integrator, "median_luminance": float(np.median(luminance(rgb))),
+        "integrator": resolve_integrator(cfg.integrator, inputs.record, inputs.removed), "median_luminance": float(np.median(luminance(rgb))),
         "clamped_pixels": clamped + raw_clamped, "denoiser": denoiser if not skipped else "",
         "denoise_skipped": skipped, "raw_stored": "rgb_raw" in arrays, "render_s": seconds, "denoise_s": denoise_s,
     }]

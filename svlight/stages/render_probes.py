@@ -35,6 +35,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.mitsuba.probe_render import render_probes, render_probes_adaptive
+    from svlight.mitsuba.integrators import resolve_integrator
     from svlight.mitsuba.sensors import pose_frame
     from svlight.sh.convergence import StopRule
     from svlight.mitsuba.variant import activate, choose_variant
@@ -72,7 +73,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         rows.append({
             "item_id": pid, "probe_id": pid, "image_id": ctx.unit_id, "index": i, "face_size": cfg.face_size,
             "spp": spp, "sampling": cfg.sampling, "sh_error_l2": err_l2, "sh_error_l5": err_l5,
-            "converged": converged, "heavy_tail": heavy_tail, "integrator": cfg.integrator, "mean_intensity": mean_intensity(light[i]),
+            "converged": converged, "heavy_tail": heavy_tail, "integrator": resolve_integrator(cfg.integrator, inputs.record, inputs.removed), "mean_intensity": mean_intensity(light[i]),
             "depth_min": float(depth[i].min()), "far_fraction": float(np.mean(depth[i] >= cfg.far_m)),
             "render_s": seconds,
         })
