@@ -9,7 +9,7 @@ Scenes, one of each source style, all lit by a sunsky panorama through their win
 - ``xml``: a Mitsuba XML window room written here (a ``thindielectric`` pane, an ``envmap`` sky with a
   sun), loaded through the XML source like any user scene.
 
-Per scene and integrator (``volpath``, the default, and Mitsuba's ``path``): probe SH relative L2
+Per scene and integrator (``volpath``, which ``auto`` picks for glazed scenes, and ``path``): probe SH relative L2
 error of degrees <= 2 and <= 5 (median over ``--seeds``, with the process CPU per sample) and camera
 relative MSE at each spp,
 against a reference that is itself checked: two independent ``volpath`` references of
