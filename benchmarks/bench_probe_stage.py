@@ -24,6 +24,7 @@ from svlight.pipeline.execute import UnitTask, rows_to_table
 from svlight.pipeline.runner import BuildOptions, run_build
 from svlight.pipeline.stage import PlanContext, UnitContext
 from svlight.storage.store import Store
+from svlight.mitsuba.integrators import integrator_dict, resolve_integrator
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, pose_frame
 from svlight.stages import render_probes
@@ -45,8 +46,11 @@ def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
     inputs = load_scene_inputs(ctx, ctx.params["keys"])
     frame = pose_frame(ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"])
     sensors = [cubemap_sensor(np.asarray(p, float), frame, face, spp, i) for i, (_, p) in enumerate(ctx.params["probes"])]
+    # The integrator the stage resolves for this scene (volpath behind glass, else path).
+    name = resolve_integrator(ctx.config.probes.integrator, inputs.record, inputs.removed)
     scene = build_scene(inputs.record, emission_scale=inputs.emission_scale, environment=inputs.environment,
-                        integrator={"type": "path", "max_depth": -1}, sensors=sensors)
+                        integrator=integrator_dict(name, ctx.config.probes.max_depth), sensors=sensors,
+                        removed=inputs.removed, portals=ctx.config.probes.portals)
     t0 = time.perf_counter()
     for i in range(len(sensors)):
         img = mi.render(scene, sensor=i, spp=spp, seed=i)
