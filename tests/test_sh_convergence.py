@@ -64,14 +64,18 @@ def test_the_95_percent_bound_holds_for_95_percent_of_estimates_where_the_rms_do
     assert np.mean(rms_ok) < 0.8
 
 
-def test_dominant_round_false_alarms_at_about_alpha_on_light_tailed_rounds():
+def test_dominant_round_rarely_fires_on_light_tailed_rounds():
     rng = np.random.default_rng(3)
     truth = rng.normal(size=(36, 3))
     scale = np.where(np.arange(36) < 4, 1.0, 0.1)[:, None]
-    for rounds in (4, 8, 32):
+    for rounds in (8, 16, 32):
         alarms = [dominant_round(truth + 0.2 * scale * rng.standard_normal((rounds, 36, 3)), 5) is not None
                   for _ in range(1000)]
         assert np.mean(alarms) <= 0.005, rounds
+    # Skewed but light-tailed rounds (a lognormal spread of each coefficient) are not heavy tails.
+    skewed = [dominant_round(truth * np.exp(0.3 * rng.standard_normal((16, 36, 3))), 5) is not None
+              for _ in range(500)]
+    assert np.mean(skewed) <= 0.01
 
 
 def test_a_firefly_round_is_found_and_keeps_the_rule_from_stopping():
@@ -86,7 +90,7 @@ def test_a_firefly_round_is_found_and_keeps_the_rule_from_stopping():
     assert rule.heavy_tailed(draws) and not rule.within(draws) and not rule.done(draws)
     assert not rule.heavy_tailed(np.delete(draws, 11, axis=0))
     assert rule.done(np.delete(draws, 11, axis=0))
-    assert dominant_round(draws[:3], 5) is None  # too few rounds to tell
+    assert dominant_round(draws[5:12], 5) is None and dominant_round(draws[4:12], 5) == 7  # 7 rounds: too few
 
 
 def test_loglog_slope_of_one_over_root_spp_is_minus_a_half():

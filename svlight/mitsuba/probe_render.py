@@ -83,7 +83,7 @@ class AdaptiveLight:
     error_l2: float  # estimated RMS relative L2 error of the SH coefficients of degrees <= 2
     error_l5: float  # ... of degrees <= rule.lmax
     converged: bool  # both errors within tolerance at the rule's confidence (False: stopped at max_spp)
-    heavy_tail: bool = False  # one round dominated the variance when it stopped: the error estimate is not honest
+    heavy_tail: bool = False  # a round dominated the variance at some point (svlight.sh.convergence.dominant_round)
 
 
 def render_cubemap_adaptive(
@@ -92,14 +92,16 @@ def render_cubemap_adaptive(
     """Render rounds of ``rule.round_spp`` (seeds ``round_seed(seed, r)``) until ``rule.done``."""
     total = None  # float64 sum of the rounds' cubemaps
     coeffs: list[np.ndarray] = []
+    heavy = False  # a round dominated the variance after some round (sticky: the estimate was not honest then)
     while not rule.done(np.asarray(coeffs)):
         light = render_cubemap(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
         total = light.astype(np.float64) if total is None else total + light
         coeffs.append(project_cubemap(light, rule.lmax))
+        heavy = heavy or rule.heavy_tailed(np.asarray(coeffs))
     rounds = len(coeffs)
     e2, e5 = rule.errors(np.asarray(coeffs))
     return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
-                         rule.within(np.asarray(coeffs)), rule.heavy_tailed(np.asarray(coeffs)))
+                         rule.within(np.asarray(coeffs)), heavy)
 
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,

@@ -90,7 +90,7 @@ RENDER_PROBES_FIELDS = pa.schema([
     pa.field("sh_error_l2", pa.float32()),  # adaptive: estimated RMS relative L2 error, SH degrees <= 2; null if fixed
     pa.field("sh_error_l5", pa.float32()),  # ... of degrees <= 5
     pa.field("converged", pa.bool_()),  # adaptive: within both tolerances (False: stopped at max_spp)
-    pa.field("heavy_tail", pa.bool_()),  # adaptive: one round dominated the variance at the stop; null if fixed
+    pa.field("heavy_tail", pa.bool_()),  # adaptive: a round dominated the variance while sampling; null if fixed
     pa.field("integrator", pa.string()),
     pa.field("mean_intensity", pa.float32()),
     pa.field("depth_min", pa.float32()),

@@ -21,12 +21,14 @@ few rounds, whose variance estimate is itself noisy, are penalised).
 All of this assumes light tails. A heavy-tailed estimate (a firefly: a rare path of huge
 weight, e.g. the sun reached only by BSDF sampling behind glass) breaks it: most rounds miss
 the rare paths, their spread underestimates the error, and the one round that hits one
-carries most of the between-round variance. ``dominant_round`` tests for that round: each
-round's squared distance from the mean of the others, over the others' summed variance, is
-~F(ν, ν (R − 2)) for light tails; the largest of R is compared with the 1 − α/R quantile
-(Bonferroni over the rounds, α = ``HEAVY_TAIL_ALPHA``). A probe with such a round is not
-converged whatever its estimate says (``StopRule.within``): it keeps sampling, which averages
-the rare paths in, and is flagged if it reaches ``max_spp`` so.
+carries most of the between-round variance. ``dominant_round`` looks for that round: one
+that carries more than half of the rounds' summed squared deviation from their mean (more
+than all the others together), once there are at least 8 rounds. While a round dominates the
+probe is not converged whatever its estimate says (``StopRule.within``): it keeps sampling,
+which averages the rare paths in, and ``render_cubemap_adaptive`` records that a round
+dominated at some point (``heavy_tail``). (An F test of the largest leave-one-out distance,
+tried first, also fired on merely skewed rounds: a small lamp seen directly.) A heavy tail no
+round has hit yet is invisible to any rule built on the rounds.
 """
 
 from __future__ import annotations
@@ -39,7 +41,12 @@ from scipy.stats import f as f_dist
 from svlight.sh.basis import n_coeffs
 
 SEED_MASK = 0xFFFFFFFF
-HEAVY_TAIL_ALPHA = 1e-3  # false-alarm rate of dominant_round on light-tailed (Gaussian) rounds
+# A round "dominates" when it carries more than this share of the rounds' summed squared deviation: more
+# than all the others together. Light-tailed rounds give shares near 1/R (the 99th percentile of the
+# largest over 8-64 Gaussian rounds: 0.28); a room with a small lamp seen directly, 8 spp a round at 8²,
+# 0.41 at 8 rounds and 0.08 at 64; Mitsuba's path behind a window pane, 0.51-0.69 (docs/render_calibration.md).
+DOMINANT_SHARE = 0.5
+HEAVY_TAIL_MIN_ROUNDS = 8
 
 
 def round_seed(seed: int, round_index: int) -> int:
@@ -88,32 +95,19 @@ def error_bound(rounds: np.ndarray, lmax: int, q: float | None = 0.95) -> float:
     return float(np.sqrt(total / mean_sq))
 
 
-def dominant_round(rounds: np.ndarray, lmax: int, alpha: float = HEAVY_TAIL_ALPHA) -> int | None:
-    """Index of a round whose distance from the others is too large for light-tailed noise, or None (R < 4: None).
-
-    The statistic of round r is |c_r - mean of the others|² / (Σ variances of the others · R / (R − 1)),
-    F(ν, ν (R − 2))-distributed for Gaussian rounds with ν the Satterthwaite degrees of freedom.
-    """
+def dominant_round(rounds: np.ndarray, lmax: int, share: float = DOMINANT_SHARE,
+                   min_rounds: int = HEAVY_TAIL_MIN_ROUNDS) -> int | None:
+    """Index of the round that carries more than ``share`` of the rounds' summed squared deviation from their
+    mean over degrees <= ``lmax``, or None (also with fewer than ``min_rounds`` rounds: too few to tell)."""
     rounds = np.asarray(rounds, np.float64)
     n = rounds.shape[0] if rounds.ndim == 3 else 0
-    if n < 4:
+    if n < max(int(min_rounds), 3):
         return None
     part = rounds[:, : n_coeffs(lmax)].reshape(n, -1)
-    total, total_sq = part.sum(axis=0), (part**2).sum(axis=0)
-    others_mean = (total[None] - part) / (n - 1)
-    # Variance of the other n - 1 rounds per coefficient (ddof 1), from running sums.
-    others_var = ((total_sq[None] - part**2) - (n - 1) * others_mean**2) / (n - 2)
-    others_var = np.maximum(others_var, 0.0)
-    var_sum = others_var.sum(axis=1)
-    dist = ((part - others_mean) ** 2).sum(axis=1)
-    stat = dist / np.maximum(var_sum * n / (n - 1), 1e-300)
-    _, var = _moments(rounds, lmax)
-    if float(var.sum()) <= 0.0:
-        return None
-    dof = float(var.sum()) ** 2 / float(np.sum(var**2))
-    limit = float(f_dist.ppf(1.0 - alpha / n, dof, dof * (n - 2)))
-    worst = int(np.argmax(stat))
-    return worst if stat[worst] > limit else None
+    dev2 = ((part - part.mean(axis=0)) ** 2).sum(axis=1)
+    total = float(dev2.sum())
+    worst = int(np.argmax(dev2))
+    return worst if total > 0.0 and float(dev2[worst]) > share * total else None
 
 
 @dataclass(frozen=True)
