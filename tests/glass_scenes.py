@@ -20,7 +20,7 @@ def window_wall(z: float) -> list:
     strips = []
     for k, ((a, b), (c, d)) in enumerate(rects):
         centre = ((a + b) / 2, (c + d) / 2, z)
-        # u × v = (0, 0, -1) * ... : (x half) × (y half) is +Z; swap to face into the room.
+        # (y half) × (x half) points along -Z: the strip faces into the room.
         strips.append(quad(centre, (0, (d - c) / 2, 0), ((b - a) / 2, 0, 0), name=f"window_wall_{k}", label="wall",
                            room=0))
     return strips
