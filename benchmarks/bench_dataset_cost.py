@@ -19,12 +19,15 @@ scaled tolerance needs the spp a 64² probe needs at the configured one.
     python benchmarks/bench_dataset_cost.py [--houses 3] [--paper]
     python benchmarks/bench_dataset_cost.py --adaptive-check [--houses 6] [--tol-l5 0.01 --tol-l2 0.005]
     python benchmarks/bench_dataset_cost.py --calibrate [--houses 4]
+    python benchmarks/bench_dataset_cost.py --budget [--houses 4]
 
 ``--adaptive-check``: adaptive probes against references on every probe of the houses: the share
 whose measured error is within the tolerance, and the spp they chose.
 ``--calibrate``: at the paper's probe size (64²), the SH error the paper's fixed 1,024 spp reaches,
 from the between-round variance of 8 rounds of 32 spp per probe (unbiased: path tracing is); its
 median over probes is the default ``probes.tol_l2`` / ``tol_l5``.
+``--budget``: the paper network's SH MAE (degree 0, 1, 2-5) relative to these probes' coefficients,
+and how far below it the label-noise budget (``BUDGET_L5``, l <= 5 relative L2) lies.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from svlight.mitsuba.camera_render import render_camera
 from svlight.placement.viewpoints import sample_viewpoints
 from svlight.mitsuba.denoise import denoise
 from svlight.lighting.value import Environment, Lighting, window_sky_scale
+from svlight.mitsuba.integrators import integrator_dict, resolve_integrator
 from svlight.mitsuba.panorama import sunsky_panorama
 from svlight.mitsuba.probe_render import render_cubemap, render_cubemap_adaptive
 from svlight.placement.probe_points import sample_probes
@@ -55,6 +59,9 @@ from svlight.sh.projection import project_cubemap
 
 PAPER_IMAGES = 26_800
 PAPER_W, PAPER_H, PAPER_FACE = 640, 480, 64
+# The paper's best network (Garon et al. 2019, loss-ablation table): SH MAE per degree group on its coefficients.
+PAPER_NETWORK_MAE = {"0": 0.449, "1": 0.336, "2-5": 0.146}
+BUDGET_L5 = 0.01  # the label-noise budget: l <= 5 relative L2 error on 95% of probes (docs/render_calibration.md)
 med = statistics.median
 
 
@@ -66,11 +73,12 @@ class House:
     probes: list
 
 
-def make_house(h: int) -> House | None:
+def make_house(h: int, style: str = "homes", glass_panes: bool = True) -> House | None:
     """Procedural house ``cost-<h>`` lit like a build (e ~ U[100, 500], a sunsky window), one view, 4 probes."""
     rng = np.random.default_rng(1000 + h)
     record = generate_house(f"cost-{h}", seed=1000 + h,
-                            params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance))
+                            params=ProceduralParams(light_base_radiance=ProceduralConfig().light_base_radiance,
+                                                    style=style, glass_panes=glass_panes))
     scale = np.where([s.is_emitter for s in record.shapes], rng.uniform(100.0, 500.0, len(record.shapes)), 1.0)
     pano, _ = sunsky_panorama(rng, 128, 256)
     env = Environment(kind="latlong", data=pano, rotation_deg=float(rng.uniform(0, 360)),
@@ -88,10 +96,10 @@ def make_house(h: int) -> House | None:
     return None
 
 
-def houses_from(first: int, count: int) -> list[House]:
+def houses_from(first: int, count: int, style: str = "homes", glass_panes: bool = True) -> list[House]:
     out, h = [], first
     while len(out) < count:
-        house = make_house(h)
+        house = make_house(h, style, glass_panes)
         h += 1
         if house is not None:
             out.append(house)
@@ -133,9 +141,11 @@ def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref
     return row
 
 
-def probe_scene(house: House, face: int):
+def probe_scene(house: House, face: int, integrator: str | None = None):
+    """The house's probes as sensors of one scene, rendered with ``integrator`` (default: the configured one)."""
     sensors = [cubemap_sensor(p, f, face, 32, 0) for p, f in house.probes]
-    return build_scene(house.record, house.lighting, {"type": "path", "max_depth": -1}, sensors), len(sensors)
+    chosen = resolve_integrator(integrator or ProbesConfig().integrator, house.record)
+    return build_scene(house.record, house.lighting, integrator_dict(chosen, -1), sensors), len(sensors)
 
 
 def reference(scene, i: int, ref_spp: int, seed: int):
@@ -153,7 +163,8 @@ def render_b(scene, i: int, cfg: ProbesConfig, rule: StopRule, seed: int):
     return render_cubemap(scene, i, cfg.spp, seed), cfg.spp, True
 
 
-def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_spp: int, seed: int) -> list[dict]:
+def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_spp: int, seed: int,
+               sweep: tuple[int, ...] = ()) -> list[dict]:
     scene, n = probe_scene(house, face)
     rows = []
     for i in range(n):
@@ -161,9 +172,13 @@ def probe_part(house: House, face: int, cfg: ProbesConfig, rule: StopRule, ref_s
         paper, cpu_a = cpu(lambda: render_cubemap(scene, i, 1024, seed + i))
         (light_b, spp_b, _), cpu_b = cpu(lambda: render_b(scene, i, cfg, rule, seed + 50 + i))
         c_a, c_b = project_cubemap(paper, 5), project_cubemap(light_b, 5)
-        rows.append({"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": spp_b, "ref_l5": ref_err,
-                     "a_l2": sh_error(c_a, c_ref, 2), "a_l5": sh_error(c_a, c_ref, 5),
-                     "b_l2": sh_error(c_b, c_ref, 2), "b_l5": sh_error(c_b, c_ref, 5)})
+        row = {"cpu_a": cpu_a, "cpu_b": cpu_b, "spp_b": spp_b, "ref_l5": ref_err,
+               "a_l2": sh_error(c_a, c_ref, 2), "a_l5": sh_error(c_a, c_ref, 5),
+               "b_l2": sh_error(c_b, c_ref, 2), "b_l5": sh_error(c_b, c_ref, 5), "sweep": {}}
+        for spp in sweep:  # other fixed spp, for choosing the default
+            light, seconds = cpu(lambda: render_cubemap(scene, i, spp, seed + 70 + i + spp))
+            row["sweep"][spp] = {"cpu": seconds, "l5": sh_error(project_cubemap(light, 5), c_ref, 5)}
+        rows.append(row)
     return rows
 
 
@@ -182,7 +197,8 @@ def cost(args, w: int, hgt: int, face: int, rule: StopRule) -> None:
         print(f"house {j} camera: (a) CPU {c['cpu_a']:.1f} s rel MSE {c['err_a']:.5f}; denoised: " + ", ".join(
             f"{s} spp CPU {d['cpu']:.1f} s rel MSE {d['err']:.5f} (raw {d['err_raw']:.5f})"
             for s, d in c["denoised"].items()), flush=True)
-        rows = probe_part(house, face, probe_cfg, rule, args.probe_ref_spp, seed=1000 * j)
+        rows = probe_part(house, face, probe_cfg, rule, args.probe_ref_spp, seed=1000 * j,
+                          sweep=tuple(int(x) for x in args.probe_sweep.split(",") if x))
         probes += rows
         for r in rows:
             print(f"house {j} probe: CPU (a) {r['cpu_a']:.2f} s (b) {r['cpu_b']:.2f} s at {r['spp_b']} spp; SH err "
@@ -208,6 +224,21 @@ def cost(args, w: int, hgt: int, face: int, rule: StopRule) -> None:
         a, b = [p[f"a_l{l}"] for p in probes], [p[f"b_l{l}"] for p in probes]
         print(f"  probe SH rel L2 l<={l} over {len(probes)} probes: median (a) {med(a):.4f} (b) {med(b):.4f}, "
               f"mean (a) {np.mean(a):.4f} (b) {np.mean(b):.4f}")
+    # The budget is for 64^2 probes; a coefficient's noise falls as 1 / sqrt(texels x spp), so at this face size
+    # the same spp meets BUDGET_L5 * 64 / face. The measured error includes the reference's own.
+    limit = BUDGET_L5 * PAPER_FACE / face
+    for k in ("a", "b"):
+        within = [p[f"{k}_l5"] <= limit for p in probes]
+        print(f"  ({k}) probes within the label-noise budget (l<=5 {BUDGET_L5:.0%} at {PAPER_FACE}^2 = {limit:.3f} at "
+              f"{face}^2, measured against the references): {sum(within)}/{len(probes)} ({np.mean(within):.0%}); "
+              f"95th percentile l<=5 {np.percentile([p[f'{k}_l5'] for p in probes], 95):.4f}; references' own l<=5 "
+              f"median {med(p['ref_l5'] for p in probes):.4f}")
+    for spp in probes[0]["sweep"] if probes else ():
+        errs = [p["sweep"][spp]["l5"] for p in probes]
+        within = [e <= limit for e in errs]
+        print(f"  fixed {spp:4d} spp probes: 4 probes {4 * med(p['sweep'][spp]['cpu'] for p in probes) * probe_scale:6.1f} "
+              f"s; within the budget {sum(within)}/{len(probes)} ({np.mean(within):.0%}); 95th percentile l<=5 "
+              f"{np.percentile(errs, 95):.4f}, median {med(errs):.4f}")
 
 
 def adaptive_check(args, face: int, rule: StopRule) -> None:
@@ -251,24 +282,66 @@ def calibrate(houses: list[House], rounds: int = 8, round_spp: int = 32) -> None
           f"{med(e2):.4f}, l<=5 {med(e5):.4f} (quartiles l<=5 {np.percentile(e5, 25):.4f}-{np.percentile(e5, 75):.4f})")
 
 
+def budget(houses: list[House], face: int = 16, spp: int = 256) -> None:
+    """The paper network's error relative to this project's probe coefficients, and the budget's margin under it.
+
+    Per probe: the mean |c| of each degree group (over its coefficients and RGB, as the MAE is taken);
+    the network's relative MAE = its MAE / that; its l <= 5 relative L2 error, reading the MAE as
+    a Gaussian error's (RMS = MAE * sqrt(pi / 2)) on each coefficient of the group.
+    """
+    from svlight.evaluate.metrics import DEGREE_GROUPS
+    from svlight.sh.basis import degrees
+
+    deg = degrees(5)
+    groups = {g: np.isin(deg, d) for g, d in DEGREE_GROUPS.items()}
+    rel_mae = {g: [] for g in groups}
+    rel_l2 = []
+    for house in houses:
+        scene, n = probe_scene(house, face)
+        for i in range(n):
+            c = project_cubemap(render_cubemap(scene, i, spp, 31 + i), 5).astype(np.float64)
+            sq = 0.0
+            for g, mask in groups.items():
+                rel_mae[g].append(PAPER_NETWORK_MAE[g] / float(np.abs(c[mask]).mean()))
+                sq += mask.sum() * c.shape[1] * (PAPER_NETWORK_MAE[g] * np.sqrt(np.pi / 2)) ** 2
+            rel_l2.append(float(np.sqrt(sq) / np.linalg.norm(c)))
+    print(f"{len(rel_l2)} probes (6x{face}^2, {spp} spp, {ProbesConfig().integrator}); the paper network's error "
+          f"relative to their coefficients:")
+    for g in groups:
+        v = np.asarray(rel_mae[g])
+        print(f"  degree {g}: MAE {PAPER_NETWORK_MAE[g]} / mean |c| = median {np.median(v):.2f} "
+              f"(5th percentile {np.percentile(v, 5):.2f}, 95th {np.percentile(v, 95):.2f})")
+    v = np.asarray(rel_l2)
+    print(f"  l <= 5 relative L2 (Gaussian reading): median {np.median(v):.2f}, 5th percentile "
+          f"{np.percentile(v, 5):.2f}; budget {BUDGET_L5} is {np.percentile(v, 5) / BUDGET_L5:.0f}x below the "
+          f"5th percentile, {np.median(v) / BUDGET_L5:.0f}x below the median")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--houses", type=int, default=3, help="houses (one image with 4 probes each)")
     ap.add_argument("--first-house", type=int, default=0)
     ap.add_argument("--paper", action="store_true", help="640x480 camera, 64^2 probes (slow)")
+    ap.add_argument("--camera-div", type=int, default=2, help="camera at 640x480 / this (without --paper)")
+    ap.add_argument("--face", type=int, default=16, help="probe face size (without --paper)")
     ap.add_argument("--camera-ref-spp", type=int, default=1024)
     ap.add_argument("--probe-ref-spp", type=int, default=8192)
     ap.add_argument("--sweep", default="32,128", help="camera spp also measured denoised (comma-separated)")
+    ap.add_argument("--probe-sweep", default="", help="fixed probe spp also measured (comma-separated)")
     ap.add_argument("--adaptive-check", action="store_true", help="adaptive probes vs references")
     ap.add_argument("--tol-l2", type=float, default=None, help="adaptive tolerance at 64^2 (default: config)")
     ap.add_argument("--tol-l5", type=float, default=None)
     ap.add_argument("--calibrate", action="store_true", help="measure the default tolerances (64^2 probes)")
+    ap.add_argument("--budget", action="store_true", help="the paper network's SH error relative to these probes")
     args = ap.parse_args()
     activate(choose_variant())
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start", flush=True)
     if args.calibrate:
         return calibrate(houses_from(args.first_house, args.houses))
-    w, hgt, face = (PAPER_W, PAPER_H, PAPER_FACE) if args.paper else (PAPER_W // 2, PAPER_H // 2, 16)
+    if args.budget:
+        return budget(houses_from(args.first_house, args.houses))
+    w, hgt, face = ((PAPER_W, PAPER_H, PAPER_FACE) if args.paper else
+                    (PAPER_W // args.camera_div, PAPER_H // args.camera_div, args.face))
     cfg, k = ProbesConfig(), PAPER_FACE / face
     rule = StopRule(round_spp=cfg.round_spp, min_rounds=cfg.min_rounds, max_spp=cfg.max_spp,
                     tol_l2=(args.tol_l2 or cfg.tol_l2) * k, tol_l5=(args.tol_l5 or cfg.tol_l5) * k,

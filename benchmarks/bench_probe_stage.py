@@ -24,6 +24,7 @@ from svlight.pipeline.execute import UnitTask, rows_to_table
 from svlight.pipeline.runner import BuildOptions, run_build
 from svlight.pipeline.stage import PlanContext, UnitContext
 from svlight.storage.store import Store
+from svlight.mitsuba.integrators import integrator_dict, resolve_integrator
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, pose_frame
 from svlight.stages import render_probes
@@ -45,8 +46,10 @@ def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
     inputs = load_scene_inputs(ctx, ctx.params["keys"])
     frame = pose_frame(ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"])
     sensors = [cubemap_sensor(np.asarray(p, float), frame, face, spp, i) for i, (_, p) in enumerate(ctx.params["probes"])]
-    scene = build_scene(inputs.record, inputs.lighting.with_portals(ctx.config.probes.portals),
-                        {"type": "path", "max_depth": -1}, sensors)
+    # The integrator the stage resolves for this scene (volpath behind glass, else path).
+    lighting = inputs.lighting.with_portals(ctx.config.probes.portals)
+    name = resolve_integrator(ctx.config.probes.integrator, inputs.record, lighting.removed_shapes)
+    scene = build_scene(inputs.record, lighting, integrator_dict(name, ctx.config.probes.max_depth), sensors)
     t0 = time.perf_counter()
     for i in range(len(sensors)):
         img = mi.render(scene, sensor=i, spp=spp, seed=i)

@@ -82,7 +82,7 @@ def test_a_view_filled_by_a_lamp_or_the_sky_is_rejected_before_rendering():
     away = {**pose, "target": [3.0, 1.35, 5.0]}  # the same place looking at the other wall
     assert view_figures(scene, away, 640, 480, 16, emitters=emitters)["light_fraction"] == 0.0
     # the sky: the -Z wall (shape 4) and the panel removed, the rays through the opening leave the house
-    fig = view_figures(build_scene(room, removed={4, 6}), {**pose, "origin": [3.0, 1.35, 4.0]}, 640, 480, 16)
+    fig = view_figures(build_scene(room, Lighting(removed_shapes={4, 6})), {**pose, "origin": [3.0, 1.35, 4.0]}, 640, 480, 16)
     assert fig["sky_fraction"] == pytest.approx(1.0 - fig["hit_fraction"]) and fig["sky_fraction"] > 0.25
     assert fig["light_fraction"] == fig["sky_fraction"] and fig["emitter_fraction"] == 0.0
     assert rejection_reason(fig, 0.5, 1.0, 0.1, 0, 0.25).startswith(f"lights fill {fig['light_fraction']:.0%} of")

@@ -16,7 +16,7 @@ from typing import Any
 import mitsuba as mi
 import numpy as np
 
-from svlight.mitsuba.integrators import CAMERA_AOVS, integrator_dict
+from svlight.mitsuba.integrators import CAMERA_AOVS, DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
 from svlight.mitsuba.errors import check_finite
 from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.scene_builder import NO_CHANGE, build_scene
@@ -56,14 +56,15 @@ def render_cameras(
     height: int = 480,
     spp: int = 512,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     lighting: Lighting = NO_CHANGE,
     aov_spp: int = DEFAULT_AOV_SPP,
 ) -> list[dict[str, np.ndarray]]:
     """Render several poses of one scene (loaded once); see ``render_camera``."""
     seeds = expand_seeds(seed, len(poses))
-    scene = build_scene(record, lighting, integrator_dict(integrator, max_depth),
+    scene = build_scene(record, lighting,
+                        integrator_dict(resolve_integrator(integrator, record, lighting.removed_shapes), max_depth),
                         [pose_sensor(p, width, height, spp, s) for p, s in zip(poses, seeds)])
     aov = mi.load_dict({"type": "aov", "aovs": CAMERA_AOVS})
     results = []
@@ -83,7 +84,7 @@ def render_camera(
     height: int = 480,
     spp: int = 512,
     seed: int = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     lighting: Lighting = NO_CHANGE,
     aov_spp: int = DEFAULT_AOV_SPP,

@@ -1,26 +1,70 @@
-"""Integrator dictionaries for ``mi.load_dict``."""
+"""Integrator dictionaries for ``mi.load_dict``.
+
+- ``auto`` (the default): ``volpath`` for a scene with surfaces that shadow rays can pass
+  (thin glass, masks: ``resolve_integrator``), else ``path``, which renders the same
+  expectation at 1/1.47 of ``volpath``'s CPU per sample (a homes house, 16² probe faces,
+  process CPU; ``volpath`` traces full intersections in its shadow-ray loop).
+- ``volpath``: Mitsuba's volumetric path tracer. On surfaces it is the path
+  tracer with next-event estimation and MIS, and in addition its shadow rays pass surfaces
+  whose BSDF has a null component, weighted by ``BSDF.eval_null_transmission``: for
+  ``thindielectric`` that is the pane's Fresnel transmittance at the shadow ray's own
+  incidence angle, with the pane's inter-reflections (T = 1 − R', R' = 2R / (1 + R)), times
+  its ``specular_transmittance``; for ``mask`` it is 1 − opacity. A BSDF-sampled null
+  event keeps the previous scattering vertex and its pdf for the MIS weight of an emitter
+  found behind the pane, so the two strategies stay a partition of unity. A thin pane
+  transmits straight (no refraction), so this is exact, not an approximation
+  (``svlight.mitsuba.thin_glass``; tests/test_mitsuba_thin_glass.py). Camera and probe rays
+  still see the pane's reflection. Thick dielectrics (``dielectric``) have no null component
+  and block shadow rays as in ``path``.
+- ``path``: Mitsuba's path tracer. Every surface blocks its shadow rays, so sun and sky
+  behind a window pane reach the room only through BSDF-sampled paths: the sun is a caustic
+  and the error stops falling with spp (docs/render_calibration.md). Without panes it
+  gives the same expectation as ``volpath``.
+- ``bdpt``: ``svlight.mitsuba.bdpt`` (its connections are blocked by panes, as in ``path``).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
-INTEGRATORS = ("path", "bdpt")
+INTEGRATORS = ("auto", "volpath", "path", "bdpt")
+DEFAULT_INTEGRATOR = "auto"
 
 # The AOVs every camera render carries, in their film order: albedo (3),
 # depth = ray distance, 0 on a miss (1), shading normal in world space (3).
 CAMERA_AOVS = "albedo:albedo,depth:depth,normal:sh_normal"
 
 
-def integrator_dict(name: str = "path", max_depth: int = -1) -> dict[str, Any]:
+def resolve_integrator(name: str, record: Any | None = None, removed: Iterable[int] = ()) -> str:
+    """The integrator that renders ``record`` for the configured ``name``: "auto" becomes "volpath" when the
+    record has built shapes that shadow rays pass (thin glass, opacity < 1), else "path"; others are kept."""
+    if name not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
+    if name != "auto":
+        return name
+    if record is None:
+        raise ValueError("integrator 'auto' needs the scene record to choose between volpath and path")
+    dropped = set(int(i) for i in removed)
+    for i, shape in enumerate(record.shapes):
+        m = shape.material
+        if i in dropped or shape.is_window or len(shape.faces) == 0 or m is None:
+            continue
+        if m.kind == "thin_dielectric" or m.opacity < 1.0:
+            return "volpath"
+    return "path"
+
+
+def integrator_dict(name: str = "volpath", max_depth: int = -1) -> dict[str, Any]:
     """Mitsuba integrator dict; "bdpt" is registered from ``svlight.mitsuba.bdpt`` on first use.
 
     ``max_depth=-1`` means unbounded paths ended by Russian roulette (a fixed 8 loses 2–3% of the energy in a closed bright room).
+    "auto" is resolved per scene first (``resolve_integrator``).
     """
-    if name not in INTEGRATORS:
-        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
+    if name not in INTEGRATORS or name == "auto":
+        raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS[1:]} (resolve 'auto' first)")
     if name == "bdpt":
         from svlight.mitsuba.bdpt import register_bdpt  # imports Mitsuba plugins: only when asked for
 
         register_bdpt()
     return {"type": name, "max_depth": int(max_depth)}
-

@@ -8,8 +8,8 @@ noise-free: the distance in metres along each texel direction, ``far`` where not
 
 Light is rendered at a fixed spp (``render_probes``), or adaptively (``render_probes_adaptive``):
 in rounds of a few spp with distinct seeds until the SH coefficients' estimated relative
-error is within tolerance (``svlight.sh.convergence``); the cubemap is the mean of
-the rounds.
+error is within tolerance and no round dominates the variance (a heavy tail: then it keeps
+sampling; ``svlight.sh.convergence``); the cubemap is the mean of the rounds.
 """
 
 from __future__ import annotations
@@ -22,11 +22,12 @@ import numpy as np
 
 from svlight.geometry.cubemap import texel_directions
 from svlight.mitsuba.errors import check_finite
-from svlight.mitsuba.integrators import integrator_dict
+from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
 from svlight.mitsuba.raycast import cast_rays
 from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.scene_builder import NO_CHANGE, build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
+from svlight.mitsuba.thin_glass import shadow_passing_shapes
 from svlight.sh.convergence import StopRule, round_seed
 from svlight.scenes.record import SceneRecord
 from svlight.sh.projection import project_cubemap
@@ -59,12 +60,14 @@ def render_probe(
     n: int = 64,
     spp: int = 1024,
     seed: int = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One probe in an already loaded scene -> (light ``[6,n,n,3]`` float32, depth ``[6,n,n]`` float32)."""
     sensor = mi.load_dict(cubemap_sensor(position, frame, n, spp, seed))
+    if integrator == "auto":  # the loaded scene, not a record: volpath where shadow rays can pass a surface
+        integrator = "volpath" if shadow_passing_shapes(scene) else "path"
     integ = mi.load_dict(integrator_dict(integrator, max_depth))
     light = render_cubemap(scene, sensor, spp, seed, integ)
     return light, probe_depth(scene, position, frame, n, far)
@@ -80,6 +83,7 @@ class AdaptiveLight:
     error_l2: float  # estimated RMS relative L2 error of the SH coefficients of degrees <= 2
     error_l5: float  # ... of degrees <= rule.lmax
     converged: bool  # both errors within tolerance at the rule's confidence (False: stopped at max_spp)
+    heavy_tail: bool = False  # a round dominated the variance at some point (svlight.sh.convergence.dominant_round)
 
 
 def render_cubemap_adaptive(
@@ -88,19 +92,22 @@ def render_cubemap_adaptive(
     """Render rounds of ``rule.round_spp`` (seeds ``round_seed(seed, r)``) until ``rule.done``."""
     total = None  # float64 sum of the rounds' cubemaps
     coeffs: list[np.ndarray] = []
+    heavy = False  # a round dominated the variance after some round (sticky: the estimate was not honest then)
     while not rule.done(np.asarray(coeffs)):
         light = render_cubemap(scene, sensor, rule.round_spp, round_seed(seed, len(coeffs)), integrator)
         total = light.astype(np.float64) if total is None else total + light
         coeffs.append(project_cubemap(light, rule.lmax))
+        heavy = heavy or rule.heavy_tailed(np.asarray(coeffs))
     rounds = len(coeffs)
     e2, e5 = rule.errors(np.asarray(coeffs))
     return AdaptiveLight((total / rounds).astype(np.float32), rounds * rule.round_spp, rounds, e2, e5,
-                         rule.within(np.asarray(coeffs)))
+                         rule.within(np.asarray(coeffs)), heavy)
 
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
                  seeds: Sequence[int], integrator: str, max_depth: int, lighting: Lighting) -> mi.Scene:
-    return build_scene(record, lighting, integrator_dict(integrator, max_depth),
+    chosen = resolve_integrator(integrator, record, lighting.removed_shapes)
+    return build_scene(record, lighting, integrator_dict(chosen, max_depth),
                        [cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)])
 
 
@@ -111,7 +118,7 @@ def render_probes(
     n: int = 64,
     spp: int = 1024,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
     lighting: Lighting = NO_CHANGE,
@@ -137,7 +144,7 @@ def render_probes_adaptive(
     *,
     n: int = 64,
     seed: int | Sequence[int] = 0,
-    integrator: str = "path",
+    integrator: str = DEFAULT_INTEGRATOR,
     max_depth: int = -1,
     far: float = DEFAULT_FAR_M,
     lighting: Lighting = NO_CHANGE,
