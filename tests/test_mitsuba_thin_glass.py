@@ -79,6 +79,13 @@ def test_panes_and_masks_pass_shadow_rays_thick_glass_and_walls_do_not():
     curtain = window_room(with_pane=True)
     curtain.shapes[pane_index].material = Material(kind="diffuse", opacity=0.5)
     assert resolve_integrator("auto", curtain) == "volpath"
+    # An XML source's own BSDF decides too: a diffuse-looking material whose file says two-sided thin glass.
+    authored = window_room(with_pane=True)
+    authored.shapes[pane_index].material = Material(kind="diffuse")
+    authored.shapes[pane_index].source_bsdf = {"type": "twosided", "bsdf": {"type": "thindielectric"}}
+    assert resolve_integrator("auto", authored) == "volpath"
+    authored.shapes[pane_index].source_bsdf = {"type": "twosided", "bsdf": {"type": "dielectric"}}
+    assert resolve_integrator("auto", authored) == "path"  # thick glass blocks shadow rays in volpath too
     assert resolve_integrator("path", record) == "path"
     with pytest.raises(ValueError, match="resolve 'auto' first"):
         integrator_dict("auto")

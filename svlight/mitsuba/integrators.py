@@ -48,11 +48,24 @@ def resolve_integrator(name: str, record: Any | None = None, removed: Iterable[i
     dropped = set(int(i) for i in removed)
     for i, shape in enumerate(record.shapes):
         m = shape.material
-        if i in dropped or shape.is_window or len(shape.faces) == 0 or m is None:
+        if i in dropped or shape.is_window or len(shape.faces) == 0 or (m is None and shape.source_bsdf is None):
             continue
-        if m.kind == "thin_dielectric" or m.opacity < 1.0:
+        if (m is not None and (m.kind == "thin_dielectric" or m.opacity < 1.0)) or _passes_shadow_rays(shape.source_bsdf):
             return "volpath"
     return "path"
+
+
+# Plugins with a null component that Mitsuba's volpath lets shadow rays through (with their transmittance).
+_NULL_INTERFACE_PLUGINS = frozenset({"thindielectric", "mask", "null"})
+
+
+def _passes_shadow_rays(description: dict[str, Any] | None) -> bool:
+    """Whether a source's own BSDF (a plugin description, nested ones included) has a null component."""
+    if not isinstance(description, dict):
+        return False
+    if description.get("type") in _NULL_INTERFACE_PLUGINS:
+        return True
+    return any(_passes_shadow_rays(v) for v in description.values() if isinstance(v, dict))
 
 
 def integrator_dict(name: str = "volpath", max_depth: int = -1) -> dict[str, Any]:
