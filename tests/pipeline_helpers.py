@@ -38,7 +38,7 @@ SQUARES_V2_REGISTRY = "pipeline_helpers:SQUARES_V2_STAGES"
 def _plan_notes(ctx: PlanContext) -> Iterable[UnitSpec]:
     rows = ctx.row_dicts("total")
     if rows:
-        yield UnitSpec(unit_id="notes", inputs=(rows[0]["unit_key"],), params={"total": rows[0]["total"]})
+        yield UnitSpec(unit_id="notes", inputs={"total": rows[0]["unit_key"]}, params={"total": rows[0]["total"]})
 
 
 def _run_notes(ctx: UnitContext) -> list[dict[str, Any]]:

@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 from svlight.cli import app
 from svlight.storage.manifest_query import build_status, current_table, dataset_dir, rejections
 from svlight.storage.store import Store
+from svlight.pipeline.inputs import row_inputs
 from svlight.report import ReportError, write_probe_preview, write_report
 from svlight.report.build_report import sample_images
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, draw_image
@@ -318,7 +319,7 @@ def test_rejected_view_pictures_match_the_figures_the_cameras_stage_recorded(smo
     if not rejected:
         pytest.skip("the smoke build rejected no candidate view")
     activate(choose_variant("auto"), 0)
-    scene = build_scene(ingest_record(store, rejected[0]["input_keys"][1]))
+    scene = build_scene(ingest_record(store, row_inputs(rejected[0]).key("ingest")))
     for r in rejected[:4]:
         figures = json.loads(r["figures"])
         pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}

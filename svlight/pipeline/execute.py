@@ -103,7 +103,7 @@ def rows_to_table(stage: Stage, task: UnitTask, rows: list[dict[str, Any]], *, a
             stage_version=stage.version,
             unit_key=task.key,
             unit_id=task.spec.unit_id,
-            input_keys=list(task.spec.inputs),
+            inputs=task.spec.inputs.as_column(),
             array_path=array_path,
             checksums=json.dumps(checksums, sort_keys=True),
             committed_at=now,
@@ -160,6 +160,7 @@ def execute_unit(task: UnitTask) -> UnitOutcome:
     ctx = UnitContext(stage, task.key, task.spec, config, store, threads=_resolve_threads(task.threads))
     t0 = time.perf_counter()
     try:
+        ctx.start_renderer(config)  # a variant that cannot be used fails the unit, like any error of its own
         rows = stage.run(ctx)
         if not rows:
             raise RuntimeError(f"stage '{stage.name}' returned no manifest rows")

@@ -91,8 +91,13 @@ class BuildReport:
         return 1 if self.failed or self.dead_end is not None else 0
 
 
-def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, UnitSpec]:
-    """Key every unit a stage plans; unit ids must be unique within the stage."""
+def plan_stage(stage: Stage, ctx: PlanContext, config: Config,
+               upstream: set[str] | None = None) -> dict[str, UnitSpec]:
+    """Key every unit a stage plans; unit ids must be unique within the stage.
+
+    With ``upstream`` (the stages above this one), a stage with declared inputs must name every
+    input after one of them: an input name is the stage whose unit it is.
+    """
     cslice = keyed_slice(config, stage.config)
     seed = config.build.seed
     out: dict[str, UnitSpec] = {}
@@ -101,7 +106,13 @@ def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, Unit
         if spec.unit_id in seen:
             raise BuildError(f"stage '{stage.name}' planned unit id '{spec.unit_id}' twice")
         seen.add(spec.unit_id)
-        out[unit_key(stage.name, stage.version, cslice, spec.inputs, seed, spec.unit_id)] = spec
+        if upstream is not None and stage.inputs:
+            foreign = sorted(set(spec.inputs) - upstream)
+            if foreign:
+                raise BuildError(f"stage '{stage.name}' unit '{spec.unit_id}' names input(s) {foreign} that are "
+                                 f"not stages above it ({', '.join(sorted(upstream))})")
+        # The key hashes the keys alone (sorted), as when inputs were positional: naming them changed no key.
+        out[unit_key(stage.name, stage.version, cslice, spec.inputs.flat(), seed, spec.unit_id)] = spec
     return out
 
 
@@ -207,7 +218,7 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
             if name not in to_plan:
                 continue
             stage = graph[name]
-            specs = plan_stage(stage, PlanContext(config, store, upstream), config)
+            specs = plan_stage(stage, PlanContext(config, store, upstream), config, graph.upstream(name))
             planned[name] = specs
             write_plan(store, name, list(specs), [s.unit_id for s in specs.values()])
             if name not in selected:

@@ -19,17 +19,26 @@ import numpy as np
 import pyarrow as pa
 
 from svlight.pipeline.config_schema import Config
+from svlight.pipeline.inputs import Inputs, UnitInputs
 from svlight.storage.keys import KEY_LENGTH, rng_for_key, seed_for_key, sha256_hex
 from svlight.storage.store import Store
 
 
 @dataclass(frozen=True)
 class UnitSpec:
-    """One unit of work as planned: its id, the keys it depends on, and what ``run`` needs."""
+    """One unit of work as planned: its id, the upstream keys it depends on by name, and what ``run`` needs.
+
+    ``inputs`` names each upstream unit by its stage (``{"ingest": key, "lights": key}``, or a list
+    of keys for many units of one stage); it is held as :class:`UnitInputs`.
+    """
 
     unit_id: str
-    inputs: tuple[str, ...] = ()
+    inputs: Inputs = field(default_factory=dict)
     params: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.inputs, UnitInputs):
+            object.__setattr__(self, "inputs", UnitInputs(self.inputs, f"unit '{self.unit_id}'"))
 
 
 @dataclass(frozen=True)
@@ -43,7 +52,9 @@ class Stage:
     plan: Callable[["PlanContext"], Iterable[UnitSpec]]
     run: Callable[["UnitContext"], list[dict[str, Any]]]
     doc: str = ""
-    renders: bool = False  # uses Mitsuba: one at a time per worker, Dr.Jit threads = worker cores
+    # Uses Mitsuba: the engine activates the variant (``[render] variant``, Dr.Jit threads = the unit's
+    # threads) before ``run`` and hands it over as ``ctx.variant``; stages never choose it themselves.
+    renders: bool = False
 
 
 class PlanContext:
@@ -75,6 +86,19 @@ class UnitContext:
         self.threads = threads
         self.checksums: dict[str, str] = {}
         self.array_path: str | None = None
+        self.variant: str | None = None  # the active Mitsuba variant, set by the engine for stages that render
+
+    def start_renderer(self, config: Config) -> str | None:
+        """Activate the Mitsuba variant for a stage that renders (a no-op for one that does not).
+
+        ``config`` is the whole config: the variant is an engine setting (``key=False``), not part of
+        the stage's slice.
+        """
+        if self.stage.renders and self.variant is None:
+            from svlight.mitsuba.variant import activate, choose_variant  # Mitsuba only where a stage renders
+
+            self.variant = activate(choose_variant(config.render.variant), self.threads)
+        return self.variant
 
     @property
     def unit_id(self) -> str:
@@ -83,6 +107,15 @@ class UnitContext:
     @property
     def params(self) -> Mapping[str, Any]:
         return self.spec.params
+
+    @property
+    def inputs(self) -> UnitInputs:
+        """This unit's upstream keys by name."""
+        return self.spec.inputs  # type: ignore[return-value]  # normalised by UnitSpec
+
+    def input(self, name: str) -> str:
+        """The key of the one upstream unit named ``name`` (e.g. ``ctx.input("lights")``)."""
+        return self.inputs.key(name)
 
     @cached_property
     def rng(self) -> np.random.Generator:

@@ -46,7 +46,7 @@ def _run_numbers(ctx: UnitContext) -> list[dict[str, Any]]:
 
 def _plan_squares(ctx: PlanContext) -> Iterable[UnitSpec]:
     for row in ctx.row_dicts("numbers"):
-        yield UnitSpec(unit_id=row["unit_id"], inputs=(row["unit_key"],), params={"value": row["value"]})
+        yield UnitSpec(unit_id=row["unit_id"], inputs={"numbers": row["unit_key"]}, params={"value": row["value"]})
 
 
 def _run_squares(ctx: UnitContext) -> list[dict[str, Any]]:
@@ -58,7 +58,7 @@ def _run_squares(ctx: UnitContext) -> list[dict[str, Any]]:
 def _plan_total(ctx: PlanContext) -> Iterable[UnitSpec]:
     rows = ctx.row_dicts("squares")
     if rows:
-        yield UnitSpec(unit_id="total", inputs=tuple(r["unit_key"] for r in rows),
+        yield UnitSpec(unit_id="total", inputs={"squares": [r["unit_key"] for r in rows]},
                        params={"squares": [r["square"] for r in rows]})
 
 

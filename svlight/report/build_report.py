@@ -19,6 +19,7 @@ import numpy as np
 
 from svlight.storage.manifest_query import build_status, current_table, failures, rejections, snapshot
 from svlight.storage.store import Store
+from svlight.pipeline.inputs import row_inputs
 from svlight.imaging.tonemap import median_exposure
 from svlight.report import histograms
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, image_sheet, panorama_sheet, probe_sheet
@@ -376,7 +377,7 @@ def _rejected_views_section(store: Store, out_dir: str) -> Section:
         activate(choose_variant(str(_config_value(store, "render", "variant") or "auto")), 0)
         scenes: dict[str, Any] = {}
         for r in shown:
-            ingest_key = r["input_keys"][1]  # cameras units list (lights, ingest)
+            ingest_key = row_inputs(r).key("ingest")
             if ingest_key not in scenes:
                 scenes[ingest_key] = build_scene(ingest_record(store, ingest_key))
             pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}

@@ -19,7 +19,7 @@ COMMON_FIELDS = [
     pa.field("error_message", pa.string()),
     pa.field("traceback_digest", pa.string()),
     pa.field("traceback", pa.string()),
-    pa.field("input_keys", pa.list_(pa.string())),
+    pa.field("inputs", pa.map_(pa.string(), pa.list_(pa.string()))),  # name -> upstream unit keys
     pa.field("array_path", pa.string()),
     pa.field("checksums", pa.string()),  # JSON {array name: checksum}
     pa.field("row_digest", pa.string()),

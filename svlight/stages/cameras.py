@@ -7,6 +7,7 @@ import json
 from collections import Counter
 from typing import Any, Iterable
 
+from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.pipeline.status import Rejected
 from svlight.schemas.render import CAMERAS_FIELDS
@@ -15,9 +16,9 @@ from svlight.stages.scene_inputs import load_record
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
     for row in sorted(ctx.row_dicts("lights"), key=lambda r: r["scene_id"]):
-        ingest_key = row["input_keys"][0]  # lights units list their house first
-        yield UnitSpec(unit_id=row["scene_id"], inputs=(row["unit_key"], ingest_key),
-                       params={"scene_id": row["scene_id"], "house_id": row["house_id"], "ingest_key": ingest_key})
+        yield UnitSpec(unit_id=row["scene_id"],
+                       inputs={"lights": row["unit_key"], "ingest": row_inputs(row).key("ingest")},
+                       params={"scene_id": row["scene_id"], "house_id": row["house_id"]})
 
 
 def _row(ctx: UnitContext, image_id: str, room: int, pose: dict[str, Any], supplied: bool,
@@ -33,11 +34,9 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.placement.floor import scaled_floor_rules
     from svlight.mitsuba.scene_builder import build_scene
     from svlight.placement.source_views import source_view_check
-    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg, rcfg = ctx.config.cameras, ctx.config.camera_render
-    record = load_record(ctx, ctx.params["ingest_key"])
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
+    record = load_record(ctx, ctx.input("ingest"))
     scene = build_scene(record)
     labels = [s.label for s in record.shapes]
     objects, see_through = scene_objects(record)

@@ -15,7 +15,7 @@ from svlight.schemas.render import FILTER_FIELDS
 
 def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
     for r in sorted(ctx.row_dicts("render_probes"), key=lambda r: r["probe_id"]):
-        yield UnitSpec(unit_id=r["probe_id"], inputs=(r["unit_key"],),
+        yield UnitSpec(unit_id=r["probe_id"], inputs={"render_probes": r["unit_key"]},
                        params={"image_id": r["image_id"], "key": r["unit_key"], "index": r["index"]})
 
 

@@ -23,7 +23,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         if unit_id in taken:
             continue
         taken.add(unit_id)
-        yield UnitSpec(unit_id=unit_id, inputs=(ref.digest,),
+        yield UnitSpec(unit_id=unit_id, inputs={"source": ref.digest},
                        params={"ref": ref.__dict__, "duplicate": seen[ref.house_id] > 1})
 
 

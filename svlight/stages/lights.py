@@ -21,8 +21,8 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         for v in range(ctx.config.lights.variants_per_house):
             yield UnitSpec(
                 unit_id=f"{house['house_id']}-v{v}",
-                inputs=(house["unit_key"], *(k for _, k in pool)),
-                params={"house_id": house["house_id"], "ingest_key": house["unit_key"], "variant": v,
+                inputs={"ingest": house["unit_key"], "panoramas": [k for _, k in pool]},
+                params={"house_id": house["house_id"], "variant": v,
                         "pool": [list(p) for p in pool]},
             )
 
@@ -31,7 +31,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.lighting.emitter_scales import erroneous_emitters, rescale_emitters
 
     cfg = ctx.config.lights
-    record = load_record(ctx, ctx.params["ingest_key"])
+    record = load_record(ctx, ctx.input("ingest"))
     scale = np.asarray(rescale_emitters(record, ctx.rng, *cfg.scale_range), np.float64)
     removed = erroneous_emitters(record) if cfg.remove_erroneous else []
     removed_idx = sorted(i for i, _ in removed)
@@ -100,9 +100,7 @@ def _normalise(ctx: UnitContext, record: SceneRecord, removed: list[int], n_wind
         if sky == "pool":
             out["panorama"] = draw_panorama()
         return out
-    from svlight.mitsuba.variant import activate, choose_variant
 
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
     # Its own generator: the e draws of ctx.rng stay what they were without normalisation.
     cams = ctx.config.cameras
     probe = survey(record, np.random.default_rng(ctx.seed("pilot")), cfg.pilot_views,

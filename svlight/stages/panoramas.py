@@ -51,16 +51,14 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         yield UnitSpec(unit_id=f"sunsky-{i:04d}", params={"kind": "sunsky"})
     for path in user_files(cfg.hdri_dir, cfg.exclude):
         stem = os.path.splitext(os.path.basename(path))[0]
-        yield UnitSpec(unit_id=f"file-{stem}", inputs=(_file_digest(path),), params={"kind": "file", "path": path})
+        yield UnitSpec(unit_id=f"file-{stem}", inputs={"file": _file_digest(path)}, params={"kind": "file", "path": path})
 
 
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.mitsuba.panorama import read_hdr, resample_latlong, sunsky_panorama
     from svlight.imaging.preview import png_bytes
-    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.panoramas
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
     if ctx.params["kind"] == "sunsky":
         latlong, params = sunsky_panorama(
             ctx.rng, height=cfg.height, width=cfg.width, sun_elevation_deg=cfg.sun_elevation_deg,

@@ -7,6 +7,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import PROBE_SAMPLING_FIELDS
 from svlight.stages.scene_inputs import load_record
@@ -18,13 +19,15 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         cam = cams.get(img["image_id"])
         if cam is None:
             continue
-        keys = dict(zip(("cameras", "lights", "ingest"), img["input_keys"]))
+        # The house and lights are read through the image's own inputs (they key this unit through it).
+        upstream = row_inputs(img)
+        keys = {"ingest": upstream.key("ingest"), "lights": upstream.key("lights")}
         yield UnitSpec(
             unit_id=img["image_id"],
-            inputs=(img["unit_key"], cam["unit_key"]),
+            inputs={"render_camera": img["unit_key"], "cameras": cam["unit_key"]},
             params={"pose": {"origin": list(cam["origin"]), "target": list(cam["target"]), "up": list(cam["up"]),
                              "fov_deg": float(cam["fov_deg"])},
-                    "width": img["width"], "height": img["height"], "keys": keys, "image_key": img["unit_key"]},
+                    "width": img["width"], "height": img["height"], "keys": keys},
         )
 
 
@@ -59,15 +62,13 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.placement.floor import scaled_floor_rules
     from svlight.placement.probe_points import PlacementChecks, ProbeSample, sample_probes
     from svlight.mitsuba.scene_builder import build_scene
-    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg, fcfg, ccfg = ctx.config.probe_sampling, ctx.config.filter, ctx.config.cameras
     keys = ctx.params["keys"]
-    rgb = ctx.read_arrays("render_camera", ctx.params["image_key"], ["rgb"])["rgb"][0]
+    rgb = ctx.read_arrays("render_camera", ctx.input("render_camera"), ["rgb"])["rgb"][0]
     bad_image = image_reason(rgb, fcfg.max_black_fraction, fcfg.max_clipped_fraction)
     if bad_image is not None:  # no probe of it is worth rendering
         return _rows(ctx, [ProbeSample(q, "rejected", bad_image, 0) for q in range(4)])
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
     record = load_record(ctx, keys["ingest"])
     scale = np.asarray(ctx.read_arrays("lights", keys["lights"], ["emission_scale"])["emission_scale"])
     emitters = frozenset(i for i, s in enumerate(record.shapes) if s.is_emitter and scale[i] > 0.0)

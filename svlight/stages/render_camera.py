@@ -7,6 +7,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.imaging.tonemap import luminance
 from svlight.schemas.render import RENDER_CAMERA_FIELDS
@@ -21,12 +22,10 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         light = lights.get(cam["scene_id"])
         if light is None:
             continue
-        ingest_key = light["input_keys"][0]
         yield UnitSpec(
             unit_id=cam["image_id"],
-            inputs=(cam["unit_key"], light["unit_key"], ingest_key),
-            params={"pose": pose_of(cam), "scene_id": cam["scene_id"], "house_id": cam["house_id"],
-                    "keys": {"ingest": ingest_key, "lights": light["unit_key"]}},
+            inputs={"cameras": cam["unit_key"], "lights": light["unit_key"], "ingest": row_inputs(light).key("ingest")},
+            params={"pose": pose_of(cam), "scene_id": cam["scene_id"], "house_id": cam["house_id"]},
         )
 
 
@@ -39,11 +38,9 @@ def to_half(x: np.ndarray) -> tuple[np.ndarray, int]:
 def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.mitsuba.camera_render import render_camera
     from svlight.mitsuba.denoise import denoise, device_for_variant
-    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.camera_render
-    variant = activate(choose_variant(ctx.config.render.variant), ctx.threads)
-    inputs = load_scene_inputs(ctx, ctx.params["keys"])
+    inputs = load_scene_inputs(ctx, {"ingest": ctx.input("ingest"), "lights": ctx.input("lights")})
     t0 = time.perf_counter()
     out = render_camera(inputs.record, ctx.params["pose"], width=cfg.width, height=cfg.height, spp=cfg.spp,
                         seed=ctx.seed("camera"), integrator=cfg.integrator, max_depth=cfg.max_depth,
@@ -55,7 +52,7 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     denoiser, skipped, denoise_s, raw_clamped = "", "", 0.0, 0
     rgb = out["rgb"]
     if cfg.denoise == "oidn":
-        result = denoise(out["rgb"], out["albedo"], out["normal"], device=device_for_variant(variant),
+        result = denoise(out["rgb"], out["albedo"], out["normal"], device=device_for_variant(ctx.variant),
                          threads=ctx.threads)
         denoiser, skipped, denoise_s = result.denoiser, result.skipped, result.seconds
         if result.rgb is not None:

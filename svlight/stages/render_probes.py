@@ -9,6 +9,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from svlight.geometry.cubemap import mean_intensity
+from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import RENDER_PROBES_FIELDS
 from svlight.stages.scene_inputs import load_scene_inputs
@@ -24,12 +25,13 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         if img is None:
             continue
         probes = sorted(by_image[image_id], key=lambda r: r["quadrant"])
-        cam_key, light_key, ingest_key = img["input_keys"]
+        upstream = row_inputs(img)
         yield UnitSpec(
             unit_id=image_id,
-            inputs=(probes[0]["unit_key"], light_key, ingest_key),
-            params={"probes": [[p["probe_id"], list(p["position"])] for p in probes],
-                    "pose_key": img["unit_key"], "keys": {"ingest": ingest_key, "lights": light_key}},
+            inputs={"probe_sampling": probes[0]["unit_key"], "lights": upstream.key("lights"),
+                    "ingest": upstream.key("ingest")},
+            # The camera image keys this unit through its probe_sampling unit; its pose is read from it.
+            params={"probes": [[p["probe_id"], list(p["position"])] for p in probes], "pose_key": img["unit_key"]},
         )
 
 
@@ -37,11 +39,9 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
     from svlight.mitsuba.probe_render import render_probes, render_probes_adaptive
     from svlight.mitsuba.sensors import pose_frame
     from svlight.sh.convergence import StopRule
-    from svlight.mitsuba.variant import activate, choose_variant
 
     cfg = ctx.config.probes
-    activate(choose_variant(ctx.config.render.variant), ctx.threads)
-    inputs = load_scene_inputs(ctx, ctx.params["keys"])
+    inputs = load_scene_inputs(ctx, {"ingest": ctx.input("ingest"), "lights": ctx.input("lights")})
     pose = ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"]
     frame = pose_frame(pose)  # probe axes = camera axes (translation only)
     probes = [(np.asarray(pos, np.float64), frame) for _, pos in ctx.params["probes"]]

@@ -27,7 +27,7 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
             batch = probes[b : b + size]
             yield UnitSpec(
                 unit_id=f"{house}-b{b // size:04d}",
-                inputs=tuple(sorted({p["unit_key"] for p in batch})),
+                inputs={"render_probes": sorted({p["unit_key"] for p in batch})},
                 params={"probes": [[p["probe_id"], p["image_id"], p["unit_key"], p["index"]] for p in batch]},
             )
 

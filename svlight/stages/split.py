@@ -64,9 +64,9 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
         images.append({"image_id": image_id, "house_id": rc["house_id"], "scene_id": rc["scene_id"],
                        "render_key": rc["unit_key"], "width": rc["width"], "height": rc["height"],
                        "origin": cam["origin"], "target": cam["target"], "up": cam["up"], "fov_deg": cam["fov_deg"]})
-    inputs = ([h["unit_key"] for h in houses] + [i["render_key"] for i in images]
-              + sorted({p["sh_key"] for p in probes}) + sorted({p["cube_key"] for p in probes}))
-    yield UnitSpec(unit_id="dataset", inputs=tuple(inputs),
+    inputs = {"ingest": [h["unit_key"] for h in houses], "render_camera": [i["render_key"] for i in images],
+              "sh_fit": sorted({p["sh_key"] for p in probes}), "render_probes": sorted({p["cube_key"] for p in probes})}
+    yield UnitSpec(unit_id="dataset", inputs=inputs,
                    params={"houses": [[h["house_id"], h["unit_key"]] for h in houses],
                            "images": images, "probes": probes,
                            "sources": input_sources(houses, ctx.row_dicts("lights"), ctx.row_dicts("panoramas"))})
