@@ -72,7 +72,7 @@ def main() -> None:
                 ctx = UnitContext(render_probes.STAGE, f"bench{rep:02d}{image_id}"[:32].ljust(32, "0"), spec, cfg,
                                   store, threads=0)
                 t0 = time.perf_counter()
-                ctx.start_renderer(cfg)  # what the engine does before a rendering stage's run
+                ctx.start_renderer()  # what the engine does before a rendering stage's run
                 rows = render_probes.run(ctx)
                 task = UnitTask("svlight.stages.registry:STAGES", "render_probes", ctx.key, spec, {}, tmp)
                 write_part(store, "render_probes", ctx.key, rows_to_table(

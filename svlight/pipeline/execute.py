@@ -160,7 +160,7 @@ def execute_unit(task: UnitTask) -> UnitOutcome:
     ctx = UnitContext(stage, task.key, task.spec, config, store, threads=_resolve_threads(task.threads))
     t0 = time.perf_counter()
     try:
-        ctx.start_renderer(config)  # a variant that cannot be used fails the unit, like any error of its own
+        ctx.start_renderer()  # a variant that cannot be used fails the unit, like any error of its own
         rows = stage.run(ctx)
         if not rows:
             raise RuntimeError(f"stage '{stage.name}' returned no manifest rows")

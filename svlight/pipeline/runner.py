@@ -218,7 +218,7 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
             if name not in to_plan:
                 continue
             stage = graph[name]
-            specs = plan_stage(stage, PlanContext(config, store, upstream), config, graph.upstream(name))
+            specs = plan_stage(stage, PlanContext(config, store, upstream, stage), config, graph.upstream(name))
             planned[name] = specs
             write_plan(store, name, list(specs), [s.unit_id for s in specs.values()])
             if name not in selected:

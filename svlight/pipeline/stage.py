@@ -19,6 +19,7 @@ import numpy as np
 import pyarrow as pa
 
 from svlight.pipeline.config_schema import Config
+from svlight.pipeline.config_view import ConfigView
 from svlight.pipeline.inputs import Inputs, UnitInputs
 from svlight.storage.keys import KEY_LENGTH, rng_for_key, seed_for_key, sha256_hex
 from svlight.storage.store import Store
@@ -58,10 +59,14 @@ class Stage:
 
 
 class PlanContext:
-    """What ``plan`` may read: the config and the current ok rows of upstream stages."""
+    """What ``plan`` may read: the config and the current ok rows of upstream stages.
 
-    def __init__(self, config: Config, store: Store, upstream: Callable[[str], pa.Table | None]):
-        self.config = config
+    With ``stage`` given, ``config`` is a :class:`ConfigView` of the keys the stage declares.
+    """
+
+    def __init__(self, config: Config, store: Store, upstream: Callable[[str], pa.Table | None],
+                 stage: Stage | None = None):
+        self.config = config if stage is None else ConfigView(config, stage.name, stage.config)
         self.store = store
         self._upstream = upstream
 
@@ -75,29 +80,34 @@ class PlanContext:
 
 
 class UnitContext:
-    """What ``run`` may use: its key-derived randomness, the config, and the store."""
+    """What ``run`` may use: its key-derived randomness, the config, and the store.
+
+    ``config`` is a :class:`ConfigView`: a key the stage does not declare raises
+    (declared = read; the unit is keyed on exactly what it can read).
+    """
 
     def __init__(self, stage: Stage, key: str, spec: UnitSpec, config: Config, store: Store, threads: int = 1):
         self.stage = stage
         self.key = key
         self.spec = spec
-        self.config = config
+        self._engine_config = config  # engine settings (the variant), outside any stage's slice
+        self.config = ConfigView(config, stage.name, stage.config)
         self.store = store
         self.threads = threads
         self.checksums: dict[str, str] = {}
         self.array_path: str | None = None
         self.variant: str | None = None  # the active Mitsuba variant, set by the engine for stages that render
 
-    def start_renderer(self, config: Config) -> str | None:
+    def start_renderer(self) -> str | None:
         """Activate the Mitsuba variant for a stage that renders (a no-op for one that does not).
 
-        ``config`` is the whole config: the variant is an engine setting (``key=False``), not part of
-        the stage's slice.
+        The variant is an engine setting (``[render] variant``, ``key=False``), not part of any
+        stage's slice: renders are keyed on content, not on the backend.
         """
         if self.stage.renders and self.variant is None:
             from svlight.mitsuba.variant import activate, choose_variant  # Mitsuba only where a stage renders
 
-            self.variant = activate(choose_variant(config.render.variant), self.threads)
+            self.variant = activate(choose_variant(self._engine_config.render.variant), self.threads)
         return self.variant
 
     @property

@@ -19,12 +19,17 @@ from svlight.dataset.split_rule import assign_splits, split_warnings
 from svlight.dataset.targets import patch_targets
 from svlight.dataset.writer import SplitWriter
 from svlight.pipeline.config import keyed_slice
+from svlight.pipeline.inputs import UnitInputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.split import HOUSE_INDEX_SCHEMA, SPLIT_FIELDS
+from svlight.storage.keys import rng_for_key, unit_key
 
 # The card records every keyed setting (not machine-specific paths or cluster options).
 CARD_SECTIONS = ("build", "scenes", "panoramas", "lights", "cameras", "camera_render", "probe_sampling",
                  "probes", "filter", "sh", "split")
+# What the dataset's content (its order) depends on beside the inputs; the other card sections reach it
+# through the upstream keys, or only change the card.
+DATA_SECTIONS = ("split", "build", "probes")
 
 log = logging.getLogger(__name__)
 
@@ -66,8 +71,12 @@ def plan(ctx: PlanContext) -> Iterable[UnitSpec]:
                        "origin": cam["origin"], "target": cam["target"], "up": cam["up"], "fov_deg": cam["fov_deg"]})
     inputs = {"ingest": [h["unit_key"] for h in houses], "render_camera": [i["render_key"] for i in images],
               "sh_fit": sorted({p["sh_key"] for p in probes}), "render_probes": sorted({p["cube_key"] for p in probes})}
+    # The shuffle is drawn from a key of the inputs and DATA_SECTIONS only (the unit key of split v3, before
+    # the card's sections were declared): a setting only the card records re-writes the card, not the order.
+    shuffle_key = unit_key(STAGE.name, STAGE.version, keyed_slice(ctx.config, DATA_SECTIONS),
+                           UnitInputs(inputs).flat(), ctx.config.build.seed, "dataset")
     yield UnitSpec(unit_id="dataset", inputs=inputs,
-                   params={"houses": [[h["house_id"], h["unit_key"]] for h in houses],
+                   params={"shuffle_key": shuffle_key, "houses": [[h["house_id"], h["unit_key"]] for h in houses],
                            "images": images, "probes": probes,
                            "sources": input_sources(houses, ctx.row_dicts("lights"), ctx.row_dicts("panoramas"))})
 
@@ -170,9 +179,10 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         probes_by_image[p["image_id"]].append(p)
     image_rows: list[dict] = []
     probe_rows: list[dict] = []
+    rng = rng_for_key(ctx.params["shuffle_key"])
     for split in SPLITS:
         images = [i for i in ctx.params["images"] if side[i["house_id"]] == split]
-        order = ctx.rng.permutation(len(images))  # shards mix houses: shuffled reads stay well mixed
+        order = rng.permutation(len(images))  # shards mix houses: shuffled reads stay well mixed
         ctx.checksums.update(_write_split(ctx, split, [images[k] for k in order], probes_by_image,
                                           image_rows, probe_rows))
     houses = pa.table({"house_id": [h for h, _ in ctx.params["houses"]],
@@ -206,7 +216,9 @@ STAGE = Stage(
     version=3,
     inputs=("ingest", "panoramas", "lights", "cameras", "render_camera", "probe_sampling", "render_probes", "filter",
             "sh_fit"),
-    config=("split", "build", "probes"),
+    # The card records every keyed setting, so the unit is keyed on them all: a setting that changes no
+    # upstream key (a filter threshold that keeps the same probes) must still re-write the card.
+    config=CARD_SECTIONS,
     unit="dataset",
     schema=SPLIT_FIELDS,
     plan=plan,
