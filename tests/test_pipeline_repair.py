@@ -115,8 +115,16 @@ def test_verify_names_the_damage_and_repair_restores_the_digest(root: Path, clea
     assert fixed.after.digest == clean_digest
 
 
-def test_plain_build_reruns_a_unit_whose_data_is_gone(root: Path, clean_digest: str) -> None:
-    shutil.rmtree(root / _row(root, "squares", "n000001")["array_path"])
+@pytest.mark.parametrize("gone", ["unit group", "one array inside the group", "the group's zarr.json"])
+def test_plain_build_reruns_a_unit_whose_data_is_gone(root: Path, clean_digest: str, gone: str) -> None:
+    group = root / _row(root, "squares", "n000001")["array_path"]
+    if gone == "unit group":
+        shutil.rmtree(group)
+    elif gone == "one array inside the group":  # the folder stays: a listing of the stage finds it
+        shutil.rmtree(group / "square")
+    else:
+        (group / "zarr.json").unlink()
+    assert not verify(Store(str(root))).clean
     console = quiet_console()
     again = build(numbers_config(5), root, registry=FILE_REGISTRY, console=console)
     assert submitted(again) == {"numbers": 0, "squares": 1, "total": 0, "notes": 0}

@@ -170,25 +170,47 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
 
 
 def units_without_data(store: Store, stage: str, table: pa.Table | None) -> set[str]:
-    """Keys of ok units whose recorded arrays or output folders are gone.
+    """Keys of ok units whose recorded folders, or any array recorded in their checksums, are gone.
 
-    A cheap existence check, one listing per folder (not per unit): it catches deleted unit
-    groups, not damaged chunks (``svlight verify`` checks those, ``--repair`` re-runs them).
+    A cheap check of metadata only: one listing per parent folder for the unit folders, and one
+    listing of each unit's Zarr group for its arrays (every array the row's checksums name must
+    be there, with the group's ``zarr.json``). It catches a deleted unit group or a deleted array
+    inside one, not damaged chunks (``svlight verify`` checks those, ``--repair`` re-runs them).
     """
     if table is None or table.num_rows == 0:
         return set()
     table = table.filter(pc.equal(table["status"], Status.OK.value))
     needed: dict[str, set[str]] = {}  # unit key -> folders it needs
+    arrays: dict[str, dict[str, set[str]]] = {}  # unit key -> Zarr group -> array names it needs
     for key, apath, sums in zip(table["unit_key"].to_pylist(), table["array_path"].to_pylist(),
                                 table["checksums"].to_pylist()):
-        dirs = needed.setdefault(key, set())
+        if key in needed:
+            continue  # the unit's other rows (items) record the same data
+        dirs = needed[key] = set()
+        groups = arrays[key] = {}
+        recorded = json.loads(sums) if sums else {}
         if apath:
             dirs.add(apath)
-        if sums and ('"file:' in sums or '"zarr:' in sums):
-            dirs.update(output_dirs(json.loads(sums)))
+            names = {k for k in recorded if not k.startswith(("file:", "zarr:"))}
+            if names:
+                groups[apath] = names
+        for k in recorded:
+            if k.startswith("zarr:"):  # zarr:<group>:<array>, a Zarr store among the unit's outputs
+                group, name = k[5:].rsplit(":", 1)
+                groups.setdefault(group, set()).add(name)
+        dirs.update(output_dirs(recorded))
     parents = {d.rsplit("/", 1)[0] for dirs in needed.values() for d in dirs}
     present = {f"{p}/{n}" for p in parents for n in store.ls(p)}
-    return {k for k, dirs in needed.items() if dirs - present}
+    gone = {k for k, dirs in needed.items() if dirs - present}
+    for key, groups in arrays.items():
+        if key in gone:
+            continue
+        for group, names in groups.items():
+            listed = set(store.ls(group))
+            if "zarr.json" not in listed or names - listed:
+                gone.add(key)
+                break
+    return gone
 
 
 def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) -> BuildReport:
@@ -230,8 +252,8 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
                 committed = committed.filter(rows_of_units(committed, set(specs)))
             gone = units_without_data(store, name, committed)
             if gone:
-                console.print(f"{name}: {len(gone)} unit(s) have manifest rows but their data is gone: "
-                              f"re-running them")
+                console.print(f"{name}: {len(gone)} unit(s) have manifest rows but their data is gone "
+                              f"(a folder or an array): re-running them")
             todo = [k for k in specs if k not in statuses or k in gone
                     or (opts.retry_failed and statuses[k] == Status.FAILED.value)]
             rep.submitted = len(todo)
