@@ -134,10 +134,12 @@ def compact_if_fragmented(store: Store, stage: str, threshold: int = COMPACT_THR
     return compact(store, stage, parts_only=True) if len(parts) > threshold else 0
 
 
-def write_snapshot(store: Store, config: Config, registry: str) -> None:
+def write_snapshot(store: Store, config: Config, registry: str, stage_order: list[str]) -> None:
     from svlight import __version__
 
-    doc = {"config": config_to_dict(config), "registry": registry, "svlight_version": __version__}
+    # The DAG order is recorded so that status and reports order the stages without importing the registry.
+    doc = {"config": config_to_dict(config), "registry": registry, "stage_order": list(stage_order),
+           "svlight_version": __version__}
     store.put_atomic(CONFIG_SNAPSHOT, json.dumps(doc, indent=1, sort_keys=True).encode())
 
 
@@ -235,7 +237,7 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
 
     with BuildLock(store, "build", say=console.print) as lock, _LazyExecutor(config, choice, console) as lazy:
         remove_temp_files(store)
-        write_snapshot(store, config, opts.registry)
+        write_snapshot(store, config, opts.registry, graph.order)
         for name in graph.order:
             if name not in to_plan:
                 continue

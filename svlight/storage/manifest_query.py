@@ -57,19 +57,15 @@ def _planned_stages(store: Store) -> set[str]:
 
 
 def stage_order(store: Store) -> list[str]:
-    """Stages in DAG order when the build's registry is importable, else as found on disk."""
-    snap = snapshot(store)
-    on_disk = sorted(set(stage_names_on_disk(store)) | _planned_stages(store))
-    if snap:
-        try:
-            from svlight.pipeline.dag import StageGraph
-            from svlight.pipeline.registry import load_stages
+    """Stages in the DAG order the last build recorded in its snapshot, then any others found on disk.
 
-            order = StageGraph(load_stages(snap["registry"])).order
-            return order + [s for s in on_disk if s not in order]
-        except Exception:  # an unimportable registry still leaves the manifests readable
-            pass
-    return on_disk
+    The order comes from the root, not from importing the stage registry: storage sits below the
+    engine and never imports it. A root whose snapshot has no order lists its stages sorted.
+    """
+    snap = snapshot(store) or {}
+    on_disk = sorted(set(stage_names_on_disk(store)) | _planned_stages(store))
+    order = [s for s in snap.get("stage_order", []) if isinstance(s, str)]
+    return order + [s for s in on_disk if s not in order]
 
 
 def plan_keys(store: Store, stage: str) -> set[str] | None:
