@@ -25,7 +25,7 @@ from svlight.storage.manifest_io import done_keys, stage_names_on_disk
 from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
 
-N_HOUSES = 8
+N_HOUSES = 4  # 4 ingest units: a mid-unit kill and two after N committed units
 KILLS = 3
 POLL_S = 0.01
 PROGRESS_TIMEOUT_S = 600.0  # a build that makes no progress for this long is stuck, not slow
