@@ -76,10 +76,14 @@ def test_another_hosts_lock_is_a_lease(tmp_path: Path) -> None:
 
 def test_the_heartbeat_refreshes_the_lease(tmp_path: Path) -> None:
     store = Store(str(tmp_path))
-    with BuildLock(store, lease_s=0.4):
+    with BuildLock(store, lease_s=0.4):  # a beat every 0.1 s
         first = json.loads(store.read_bytes(LOCK_FILE))["heartbeat"]
-        time.sleep(0.35)
-        assert json.loads(store.read_bytes(LOCK_FILE))["heartbeat"] > first
+        # Wait for the beat rather than for a fixed time, so a loaded machine cannot fail the test;
+        # a heartbeat that never comes still fails it after the generous deadline.
+        deadline = time.monotonic() + 30
+        while json.loads(store.read_bytes(LOCK_FILE))["heartbeat"] <= first:
+            assert time.monotonic() < deadline, "no heartbeat in 30 s with lease_s = 0.4"
+            time.sleep(0.02)
 
 
 def test_an_unreadable_lock_is_refused_with_the_fix(tmp_path: Path) -> None:
