@@ -136,17 +136,18 @@ def _stop_cluster(procs: list[subprocess.Popen]) -> None:
 
 @pytest.mark.parametrize("killed", ["scheduler and workers", "workers"])
 def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str) -> None:
-    cfg = numbers_config(12, scenes={"paths": ["sleep:0.2"]})
+    cfg = numbers_config(20, scenes={"paths": ["sleep:0.2"]})
     reference = build(cfg, tmp_path / "ref")
     assert reference.exit_code == 0
     root = tmp_path / "root"
     address, procs = _start_cluster(tmp_path / "logs1")
     try:
         def kill_when_started() -> None:
-            deadline = time.monotonic() + 60
-            while not (root / "manifests" / "numbers").exists() and time.monotonic() < deadline:
-                time.sleep(0.05)
-            time.sleep(0.3)
+            # On progress, not on the clock: once two units are committed (18 x 0.2 s of work are left).
+            deadline = time.monotonic() + 300
+            parts = root / "manifests" / "numbers"
+            while len(list(parts.glob("part-*.parquet"))) < 2 and time.monotonic() < deadline:
+                time.sleep(0.01)
             for proc in procs if killed != "workers" else procs[1:]:  # SIGKILL: no goodbye
                 os.killpg(proc.pid, 9)
 
@@ -163,7 +164,7 @@ def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str) -> 
     assert stopped_s < 40, stopped_s
     assert _failed_rows(root) == 0
     done = read_stage(Store(str(root)), "numbers")
-    assert done is not None and 0 < done.num_rows < 12  # it stopped mid-stage
+    assert done is not None and 0 < done.num_rows < 20  # it stopped mid-stage
 
     address, procs = _start_cluster(tmp_path / "logs2")
     try:

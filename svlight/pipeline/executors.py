@@ -17,6 +17,7 @@ from svlight.pipeline.faults import environment_fault
 OnOutcome = Callable[[UnitOutcome], None]
 
 POLL_S = 1.0  # how often the runner looks at the cluster's health while it waits for units
+RESULT_WAIT_S = 5.0  # fetching a finished unit's result: longer than this, the cluster's health is checked
 LOST_GRACE_S = 5.0  # a scheduler unreachable this long (or all workers gone this long) stops the build
 
 
@@ -114,6 +115,17 @@ class DaskExecutor:
                 pass
             raise fault from cause
 
+        def result_of(fut, task: UnitTask):
+            # A finished unit's result stays on its worker until fetched: when that worker dies first, result()
+            # waits for a recomputation no worker may be left to do. Fetch with a timeout, judging the cluster
+            # between tries, so a build whose workers all vanished stops instead of hanging.
+            while True:
+                try:
+                    return fut.result(timeout=RESULT_WAIT_S)
+                except TimeoutError:
+                    if not self._workers_come_back():
+                        stop(self._lost(task.root))
+
         for _ in range(self.max_in_flight):
             if not submit_next():
                 break
@@ -140,8 +152,14 @@ class DaskExecutor:
             seen_workers = True  # some worker ran these
             for fut in done:
                 fut, task = pending.pop(fut.key)
+                if fut.status == "cancelled":
+                    # Dropped by the cluster (its workers vanished, or the scheduler forgot it): there is no
+                    # result, and ``result()`` may wait for one forever. An environment fault, as documented.
+                    stop(self._lost(task.root) if not self._workers_come_back() else
+                         EnvironmentFault(f"the dask cluster cancelled unit {task.stage} {task.spec.unit_id} while "
+                                          f"building {task.root}: re-run"))
                 try:
-                    outcome = fut.result()
+                    outcome = result_of(fut, task)
                 except KilledWorker as exc:
                     if not self._workers_come_back():
                         stop(self._lost(task.root), exc)
