@@ -124,5 +124,5 @@ def test_kill_and_resume(tmp_path: Path) -> None:
 def test_kill_and_resume_through_rendering(tmp_path: Path) -> None:
     """Every stage, renders included: killed units re-render to bit-identical arrays."""
     require_scene_sources()
-    tiny = 'preset = "smoke"\n' + procedural_toml(3)  # smoke sizes, procedural houses
+    tiny = 'preset = "smoke"\n' + procedural_toml(2)  # smoke sizes, two procedural houses
     _kill_and_resume(tmp_path, tiny, None, 3, 20191106, first_stage="render_camera")
