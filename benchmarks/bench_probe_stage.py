@@ -48,7 +48,7 @@ def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
     sensors = [cubemap_sensor(np.asarray(p, float), frame, face, spp, i) for i, (_, p) in enumerate(ctx.params["probes"])]
     # The integrator the stage resolves for this scene (volpath behind glass, else path).
     lighting = inputs.lighting.with_portals(ctx.config.probes.portals)
-    name = resolve_integrator(ctx.config.probes.integrator, inputs.record, lighting.removed_shapes)
+    name = resolve_integrator(ctx.config.probes.integrator, inputs.record, lighting)
     scene = build_scene(inputs.record, lighting, integrator_dict(name, ctx.config.probes.max_depth), sensors)
     t0 = time.perf_counter()
     for i in range(len(sensors)):
@@ -75,6 +75,7 @@ def main() -> None:
                 ctx = UnitContext(render_probes.STAGE, f"bench{rep:02d}{image_id}"[:32].ljust(32, "0"), spec, cfg,
                                   store, threads=0)
                 t0 = time.perf_counter()
+                ctx.start_renderer()  # what the engine does before a rendering stage's run
                 rows = render_probes.run(ctx)
                 task = UnitTask("svlight.stages.registry:STAGES", "render_probes", ctx.key, spec, {}, tmp)
                 write_part(store, "render_probes", ctx.key, rows_to_table(

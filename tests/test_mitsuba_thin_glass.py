@@ -17,6 +17,7 @@ from render_scenes import box_room, quad, tilted_frame, use_render_variant
 
 from svlight.geometry.cubemap import texel_solid_angles
 from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
+from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.probe_render import render_cubemap, render_probe, render_probes
 from svlight.mitsuba.scene_builder import build_scene, mitsuba_scene_dict
 from svlight.mitsuba.sensors import cubemap_sensor
@@ -74,7 +75,7 @@ def test_panes_and_masks_pass_shadow_rays_thick_glass_and_walls_do_not():
     assert shadow_passing_shapes(build_scene(record)) == [f"shape_{pane_index:05d}"]
     assert DEFAULT_INTEGRATOR == "auto"
     assert resolve_integrator("auto", record) == "volpath"  # thin glass: shadow rays must pass it
-    assert resolve_integrator("auto", record, removed=[pane_index]) == "path"  # nothing to pass: the cheaper one
+    assert resolve_integrator("auto", record, Lighting(removed_shapes={pane_index})) == "path"  # nothing to pass: the cheaper one
     assert resolve_integrator("auto", window_room(with_pane=False)) == "path"
     curtain = window_room(with_pane=True)
     curtain.shapes[pane_index].material = Material(kind="diffuse", opacity=0.5)

@@ -76,8 +76,7 @@ def test_the_smoke_dataset_builds_on_scalar_rgb(tmp_path):
     import sys
     from pathlib import Path
 
-    from svlight.pipeline.build_status import build_status
-    from svlight.storage.manifest_query import dataset_dir
+    from svlight.storage.manifest_query import build_status, dataset_dir
     from svlight.storage.store import Store
 
     house = Path(__file__).parent / "data" / "two_room_house.toml"

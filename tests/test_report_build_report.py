@@ -19,9 +19,9 @@ from matplotlib.figure import Figure
 from typer.testing import CliRunner
 
 from svlight.cli import app
-from svlight.pipeline.build_status import build_status
-from svlight.storage.manifest_query import current_table, dataset_dir, rejections
+from svlight.storage.manifest_query import build_status, current_table, dataset_dir, rejections
 from svlight.storage.store import Store
+from svlight.pipeline.inputs import row_inputs
 from svlight.report import ReportError, write_probe_preview, write_report
 from svlight.report.build_report import sample_images
 from svlight.report.contact_sheets import ImagePanel, ProbePanel, draw_image
@@ -76,8 +76,12 @@ def test_every_img_src_is_a_valid_png_next_to_the_index(report_index, smoke_root
     # house-statistics histograms (svlight.report.house_stats)
     views = any(r["status"] == "rejected" for r in current_table(store, "cameras", ok_only=False).to_pylist())
     probes = any(r["status"] == "rejected" for r in current_table(store, "filter", ok_only=False).to_pylist())
+    # an image probe_sampling turned down whole (every quadrant rejected before any draw) has a gallery too
+    sampling = current_table(store, "probe_sampling", ok_only=False).to_pylist()
+    whole = any(r["status"] == "rejected" and not r["tries"] for r in sampling)
     houses = [s for s in srcs if s.startswith("houses_")]
-    assert len(srcs) - len(houses) == 2 * len(image_ids) + 5 + views + probes and len(houses) >= 10
+    assert len(srcs) - len(houses) == 2 * len(image_ids) + 5 + views + probes + whole and len(houses) >= 10
+    assert whole == ("rejected_images.png" in srcs)
     assert {f"images/{i}.png" for i in image_ids} <= set(srcs)
     assert {f"gbuffers/{i}.png" for i in image_ids} <= set(srcs)
     assert ("rejected_views.png" in srcs) == views and ("rejected_probes.png" in srcs) == probes
@@ -320,7 +324,7 @@ def test_rejected_view_pictures_match_the_figures_the_cameras_stage_recorded(smo
     if not rejected:
         pytest.skip("the smoke build rejected no candidate view")
     activate(choose_variant("auto"), 0)
-    scene = build_scene(ingest_record(store, rejected[0]["input_keys"][1]))
+    scene = build_scene(ingest_record(store, row_inputs(rejected[0]).key("ingest")))
     for r in rejected[:4]:
         figures = json.loads(r["figures"])
         pose = {"origin": r["origin"], "target": r["target"], "up": r["up"], "fov_deg": r["fov_deg"]}

@@ -159,7 +159,8 @@ def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
     found: list[str] = []
     for seed in range(6):
         root = tmp_path / f"root{seed}"
-        cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed})
+        cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed,
+                          "probe_sampling.max_bright_fraction": 1.0})  # the image rule is tested elsewhere
         report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
         assert report.exit_code == 0
         reasons = rejections(Store(str(root)), "probe_sampling")

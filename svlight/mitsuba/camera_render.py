@@ -64,7 +64,7 @@ def render_cameras(
     """Render several poses of one scene (loaded once); see ``render_camera``."""
     seeds = expand_seeds(seed, len(poses))
     scene = build_scene(record, lighting,
-                        integrator_dict(resolve_integrator(integrator, record, lighting.removed_shapes), max_depth),
+                        integrator_dict(resolve_integrator(integrator, record, lighting), max_depth),
                         [pose_sensor(p, width, height, spp, s) for p, s in zip(poses, seeds)])
     aov = mi.load_dict({"type": "aov", "aovs": CAMERA_AOVS})
     results = []

@@ -25,8 +25,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from typing import Any
+
+from svlight.mitsuba.lighting_spec import Lighting
 
 INTEGRATORS = ("auto", "volpath", "path", "bdpt")
 DEFAULT_INTEGRATOR = "auto"
@@ -36,16 +37,17 @@ DEFAULT_INTEGRATOR = "auto"
 CAMERA_AOVS = "albedo:albedo,depth:depth,normal:sh_normal"
 
 
-def resolve_integrator(name: str, record: Any | None = None, removed: Iterable[int] = ()) -> str:
-    """The integrator that renders ``record`` for the configured ``name``: "auto" becomes "volpath" when the
-    record has built shapes that shadow rays pass (thin glass, opacity < 1), else "path"; others are kept."""
+def resolve_integrator(name: str, record: Any | None = None, lighting: Lighting | None = None) -> str:
+    """The integrator that renders ``record`` lit by ``lighting`` for the configured ``name``: "auto" becomes
+    "volpath" when the shapes it builds (all but ``lighting.removed_shapes``) include some that shadow rays pass
+    (thin glass, opacity < 1), else "path"; other names are kept."""
     if name not in INTEGRATORS:
         raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
     if name != "auto":
         return name
     if record is None:
         raise ValueError("integrator 'auto' needs the scene record to choose between volpath and path")
-    dropped = set(int(i) for i in removed)
+    dropped = lighting.removed_shapes if lighting is not None else frozenset()
     for i, shape in enumerate(record.shapes):
         m = shape.material
         if i in dropped or shape.is_window or len(shape.faces) == 0 or (m is None and shape.source_bsdf is None):

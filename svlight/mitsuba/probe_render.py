@@ -106,7 +106,7 @@ def render_cubemap_adaptive(
 
 def _probe_scene(record: SceneRecord, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, spp: int,
                  seeds: Sequence[int], integrator: str, max_depth: int, lighting: Lighting) -> mi.Scene:
-    chosen = resolve_integrator(integrator, record, lighting.removed_shapes)
+    chosen = resolve_integrator(integrator, record, lighting)
     return build_scene(record, lighting, integrator_dict(chosen, max_depth),
                        [cubemap_sensor(p, f, n, spp, s) for (p, f), s in zip(probes, seeds)])
 

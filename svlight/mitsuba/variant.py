@@ -72,9 +72,9 @@ def choose_variant(requested: str = "auto") -> str:
 JIT_ONLY_SETTINGS = ("camera_render.integrator = 'bdpt'", "probes.integrator = 'bdpt'", "probes.portals = true")
 
 
-def jit_only_settings(camera_integrator: str, probe_integrator: str, portals: bool) -> list[str]:
-    """Which of the given settings need a JIT variant (``JIT_ONLY_SETTINGS``)."""
-    used = (camera_integrator == "bdpt", probe_integrator == "bdpt", bool(portals))
+def jit_only_settings(camera_integrator: str, probe_integrator: str, probe_portals: bool) -> list[str]:
+    """Which of the configured settings (``probes.portals`` the last) need a JIT variant (``JIT_ONLY_SETTINGS``)."""
+    used = (camera_integrator == "bdpt", probe_integrator == "bdpt", bool(probe_portals))
     return [name for name, on in zip(JIT_ONLY_SETTINGS, used) if on]
 
 

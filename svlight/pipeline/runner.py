@@ -91,8 +91,13 @@ class BuildReport:
         return 1 if self.failed or self.dead_end is not None else 0
 
 
-def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, UnitSpec]:
-    """Key every unit a stage plans; unit ids must be unique within the stage."""
+def plan_stage(stage: Stage, ctx: PlanContext, config: Config,
+               upstream: set[str] | None = None) -> dict[str, UnitSpec]:
+    """Key every unit a stage plans; unit ids must be unique within the stage.
+
+    With ``upstream`` (the stages above this one), a stage with declared inputs must name every
+    input after one of them: an input name is the stage whose unit it is.
+    """
     cslice = keyed_slice(config, stage.config)
     seed = config.build.seed
     out: dict[str, UnitSpec] = {}
@@ -101,7 +106,13 @@ def plan_stage(stage: Stage, ctx: PlanContext, config: Config) -> dict[str, Unit
         if spec.unit_id in seen:
             raise BuildError(f"stage '{stage.name}' planned unit id '{spec.unit_id}' twice")
         seen.add(spec.unit_id)
-        out[unit_key(stage.name, stage.version, cslice, spec.inputs, seed, spec.unit_id)] = spec
+        if upstream is not None and stage.inputs:
+            foreign = sorted(set(spec.inputs) - upstream)
+            if foreign:
+                raise BuildError(f"stage '{stage.name}' unit '{spec.unit_id}' names input(s) {foreign} that are "
+                                 f"not stages above it ({', '.join(sorted(upstream))})")
+        # The key hashes the keys alone (sorted), as when inputs were positional: naming them changed no key.
+        out[unit_key(stage.name, stage.version, cslice, spec.inputs.flat(), seed, spec.unit_id)] = spec
     return out
 
 
@@ -123,10 +134,12 @@ def compact_if_fragmented(store: Store, stage: str, threshold: int = COMPACT_THR
     return compact(store, stage, parts_only=True) if len(parts) > threshold else 0
 
 
-def write_snapshot(store: Store, config: Config, registry: str) -> None:
+def write_snapshot(store: Store, config: Config, registry: str, stage_order: list[str]) -> None:
     from svlight import __version__
 
-    doc = {"config": config_to_dict(config), "registry": registry, "svlight_version": __version__}
+    # The DAG order is recorded so that status and reports order the stages without importing the registry.
+    doc = {"config": config_to_dict(config), "registry": registry, "stage_order": list(stage_order),
+           "svlight_version": __version__}
     store.put_atomic(CONFIG_SNAPSHOT, json.dumps(doc, indent=1, sort_keys=True).encode())
 
 
@@ -159,25 +172,47 @@ def run_build(config: Config, root: str, opts: BuildOptions | None = None,
 
 
 def units_without_data(store: Store, stage: str, table: pa.Table | None) -> set[str]:
-    """Keys of ok units whose recorded arrays or output folders are gone.
+    """Keys of ok units whose recorded folders, or any array recorded in their checksums, are gone.
 
-    A cheap existence check, one listing per folder (not per unit): it catches deleted unit
-    groups, not damaged chunks (``svlight verify`` checks those, ``--repair`` re-runs them).
+    A cheap check of metadata only: one listing per parent folder for the unit folders, and one
+    listing of each unit's Zarr group for its arrays (every array the row's checksums name must
+    be there, with the group's ``zarr.json``). It catches a deleted unit group or a deleted array
+    inside one, not damaged chunks (``svlight verify`` checks those, ``--repair`` re-runs them).
     """
     if table is None or table.num_rows == 0:
         return set()
     table = table.filter(pc.equal(table["status"], Status.OK.value))
     needed: dict[str, set[str]] = {}  # unit key -> folders it needs
+    arrays: dict[str, dict[str, set[str]]] = {}  # unit key -> Zarr group -> array names it needs
     for key, apath, sums in zip(table["unit_key"].to_pylist(), table["array_path"].to_pylist(),
                                 table["checksums"].to_pylist()):
-        dirs = needed.setdefault(key, set())
+        if key in needed:
+            continue  # the unit's other rows (items) record the same data
+        dirs = needed[key] = set()
+        groups = arrays[key] = {}
+        recorded = json.loads(sums) if sums else {}
         if apath:
             dirs.add(apath)
-        if sums and ('"file:' in sums or '"zarr:' in sums):
-            dirs.update(output_dirs(json.loads(sums)))
+            names = {k for k in recorded if not k.startswith(("file:", "zarr:"))}
+            if names:
+                groups[apath] = names
+        for k in recorded:
+            if k.startswith("zarr:"):  # zarr:<group>:<array>, a Zarr store among the unit's outputs
+                group, name = k[5:].rsplit(":", 1)
+                groups.setdefault(group, set()).add(name)
+        dirs.update(output_dirs(recorded))
     parents = {d.rsplit("/", 1)[0] for dirs in needed.values() for d in dirs}
     present = {f"{p}/{n}" for p in parents for n in store.ls(p)}
-    return {k for k, dirs in needed.items() if dirs - present}
+    gone = {k for k, dirs in needed.items() if dirs - present}
+    for key, groups in arrays.items():
+        if key in gone:
+            continue
+        for group, names in groups.items():
+            listed = set(store.ls(group))
+            if "zarr.json" not in listed or names - listed:
+                gone.add(key)
+                break
+    return gone
 
 
 def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) -> BuildReport:
@@ -202,12 +237,12 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
 
     with BuildLock(store, "build", say=console.print) as lock, _LazyExecutor(config, choice, console) as lazy:
         remove_temp_files(store)
-        write_snapshot(store, config, opts.registry)
+        write_snapshot(store, config, opts.registry, graph.order)
         for name in graph.order:
             if name not in to_plan:
                 continue
             stage = graph[name]
-            specs = plan_stage(stage, PlanContext(config, store, upstream), config)
+            specs = plan_stage(stage, PlanContext(config, store, upstream, stage), config, graph.upstream(name))
             planned[name] = specs
             write_plan(store, name, list(specs), [s.unit_id for s in specs.values()])
             if name not in selected:
@@ -219,8 +254,8 @@ def _run_build(config: Config, root: str, opts: BuildOptions, console: Console) 
                 committed = committed.filter(rows_of_units(committed, set(specs)))
             gone = units_without_data(store, name, committed)
             if gone:
-                console.print(f"{name}: {len(gone)} unit(s) have manifest rows but their data is gone: "
-                              f"re-running them")
+                console.print(f"{name}: {len(gone)} unit(s) have manifest rows but their data is gone "
+                              f"(a folder or an array): re-running them")
             todo = [k for k in specs if k not in statuses or k in gone
                     or (opts.retry_failed and statuses[k] == Status.FAILED.value)]
             rep.submitted = len(todo)

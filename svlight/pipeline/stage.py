@@ -19,17 +19,27 @@ import numpy as np
 import pyarrow as pa
 
 from svlight.pipeline.config_schema import Config
+from svlight.pipeline.config_view import ConfigView
+from svlight.pipeline.inputs import Inputs, UnitInputs
 from svlight.storage.keys import KEY_LENGTH, rng_for_key, seed_for_key, sha256_hex
 from svlight.storage.store import Store
 
 
 @dataclass(frozen=True)
 class UnitSpec:
-    """One unit of work as planned: its id, the keys it depends on, and what ``run`` needs."""
+    """One unit of work as planned: its id, the upstream keys it depends on by name, and what ``run`` needs.
+
+    ``inputs`` names each upstream unit by its stage (``{"ingest": key, "lights": key}``, or a list
+    of keys for many units of one stage); it is held as :class:`UnitInputs`.
+    """
 
     unit_id: str
-    inputs: tuple[str, ...] = ()
+    inputs: Inputs = field(default_factory=dict)
     params: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.inputs, UnitInputs):
+            object.__setattr__(self, "inputs", UnitInputs(self.inputs, f"unit '{self.unit_id}'"))
 
 
 @dataclass(frozen=True)
@@ -43,14 +53,20 @@ class Stage:
     plan: Callable[["PlanContext"], Iterable[UnitSpec]]
     run: Callable[["UnitContext"], list[dict[str, Any]]]
     doc: str = ""
-    renders: bool = False  # uses Mitsuba: one at a time per worker, Dr.Jit threads = worker cores
+    # Uses Mitsuba: the engine activates the variant (``[render] variant``, Dr.Jit threads = the unit's
+    # threads) before ``run`` and hands it over as ``ctx.variant``; stages never choose it themselves.
+    renders: bool = False
 
 
 class PlanContext:
-    """What ``plan`` may read: the config and the current ok rows of upstream stages."""
+    """What ``plan`` may read: the config and the current ok rows of upstream stages.
 
-    def __init__(self, config: Config, store: Store, upstream: Callable[[str], pa.Table | None]):
-        self.config = config
+    With ``stage`` given, ``config`` is a :class:`ConfigView` of the keys the stage declares.
+    """
+
+    def __init__(self, config: Config, store: Store, upstream: Callable[[str], pa.Table | None],
+                 stage: Stage | None = None):
+        self.config = config if stage is None else ConfigView(config, stage.name, stage.config)
         self.store = store
         self._upstream = upstream
 
@@ -64,17 +80,35 @@ class PlanContext:
 
 
 class UnitContext:
-    """What ``run`` may use: its key-derived randomness, the config, and the store."""
+    """What ``run`` may use: its key-derived randomness, the config, and the store.
+
+    ``config`` is a :class:`ConfigView`: a key the stage does not declare raises
+    (declared = read; the unit is keyed on exactly what it can read).
+    """
 
     def __init__(self, stage: Stage, key: str, spec: UnitSpec, config: Config, store: Store, threads: int = 1):
         self.stage = stage
         self.key = key
         self.spec = spec
-        self.config = config
+        self._engine_config = config  # engine settings (the variant), outside any stage's slice
+        self.config = ConfigView(config, stage.name, stage.config)
         self.store = store
         self.threads = threads
         self.checksums: dict[str, str] = {}
         self.array_path: str | None = None
+        self.variant: str | None = None  # the active Mitsuba variant, set by the engine for stages that render
+
+    def start_renderer(self) -> str | None:
+        """Activate the Mitsuba variant for a stage that renders (a no-op for one that does not).
+
+        The variant is an engine setting (``[render] variant``, ``key=False``), not part of any
+        stage's slice: renders are keyed on content, not on the backend.
+        """
+        if self.stage.renders and self.variant is None:
+            from svlight.mitsuba.variant import activate, choose_variant  # Mitsuba only where a stage renders
+
+            self.variant = activate(choose_variant(self._engine_config.render.variant), self.threads)
+        return self.variant
 
     @property
     def unit_id(self) -> str:
@@ -83,6 +117,15 @@ class UnitContext:
     @property
     def params(self) -> Mapping[str, Any]:
         return self.spec.params
+
+    @property
+    def inputs(self) -> UnitInputs:
+        """This unit's upstream keys by name."""
+        return self.spec.inputs  # type: ignore[return-value]  # normalised by UnitSpec
+
+    def input(self, name: str) -> str:
+        """The key of the one upstream unit named ``name`` (e.g. ``ctx.input("lights")``)."""
+        return self.inputs.key(name)
 
     @cached_property
     def rng(self) -> np.random.Generator:

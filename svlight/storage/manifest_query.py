@@ -56,6 +56,22 @@ def planned_stages(store: Store) -> set[str]:
     return out
 
 
+def stage_order(store: Store) -> list[str]:
+    """Stages in the DAG order the last build recorded in its snapshot, then any others found on disk.
+
+    The order comes from the root, not from importing the stage registry: storage sits below the
+    engine and never imports it. A root whose snapshot has no order lists its stages sorted.
+    """
+    snap = snapshot(store) or {}
+    on_disk = sorted(set(stage_names_on_disk(store)) | planned_stages(store))
+    order = [s for s in snap.get("stage_order", []) if isinstance(s, str)]
+    return order + [s for s in on_disk if s not in order]
+
+
+def build_status(store: Store) -> list[StageStatus]:
+    return [stage_status(store, s) for s in stage_order(store)]
+
+
 def plan_keys(store: Store, stage: str) -> set[str] | None:
     plan = read_plan(store, stage)
     return None if plan is None else set(plan["unit_key"].to_pylist())
