@@ -124,5 +124,7 @@ def test_kill_and_resume(tmp_path: Path) -> None:
 def test_kill_and_resume_through_rendering(tmp_path: Path) -> None:
     """Every stage, renders included: killed units re-render to bit-identical arrays."""
     require_scene_sources()
-    tiny = 'preset = "smoke"\n' + procedural_toml(2)  # smoke sizes, two procedural houses
+    # Smoke sizes, two box-room houses: a third of the homes style's build time, and the same stages,
+    # renders and unit commits to kill between.
+    tiny = 'preset = "smoke"\n' + procedural_toml(2, extra='style = "boxes"\n')
     _kill_and_resume(tmp_path, tiny, None, 3, 20191106, first_stage="render_camera")
