@@ -57,14 +57,6 @@ ON_EMITTER_M = 0.05
 MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off", ".toml")
 
 
-def _own_sky(record):
-    """The record's own sky (as ingested from the file), nothing else changed."""
-    from svlight.mitsuba.lighting_spec import Environment, Lighting
-
-    sky = Environment.from_spec(record.environment) if record.environment else None
-    return Lighting(environment=sky)
-
-
 def scene_config(scene: Path, args: argparse.Namespace) -> str:
     source = "mitsuba_xml" if scene.suffix.lower() == ".xml" else "mesh"
     return "\n".join([
@@ -112,6 +104,7 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     """svlight's render of the file's first sensor vs Mitsuba's own load of the file."""
     import mitsuba as mi
 
+    from svlight.lighting.value import Lighting, own_sky
     from svlight.mitsuba.camera_render import render_camera
 
     if scene.suffix.lower() != ".xml" or not record.viewpoints:
@@ -138,7 +131,7 @@ def xml_camera(scene: Path, record, args: argparse.Namespace) -> dict[str, float
     h, w = ref_a.shape[:2]
     pose = {"origin": list(vp.origin), "target": list(vp.target), "up": list(vp.up), "fov_deg": vp.fov_deg}
     ours = render_camera(record, pose, width=w, height=h, spp=args.xml_spp, seed=3, aov_spp=1,
-                         lighting=_own_sky(record))["rgb"]
+                         lighting=Lighting(environment=own_sky(record)))["rgb"]
     ours = np.asarray(ours, np.float64)
     mean = ref_a.mean()
     return {"mean_ratio": float(ours.mean() / mean), "median_pixel_ratio": median_pixel_ratio(ours, ref_a, ref_b),
@@ -173,6 +166,7 @@ def _box_filtered(mi, sensor, width: int | None = None):
 def textured_albedo(record) -> list[tuple[str, float]]:
     """Albedo AOV mean / area-sampled texture mean for planar textured shapes (head-on view)."""
     from svlight.mitsuba.camera_render import render_camera
+    from svlight.mitsuba.lighting_spec import Environment, Lighting
 
     out = []
     for i, s in enumerate(record.shapes):

@@ -21,7 +21,7 @@ mi = pytest.importorskip("mitsuba")
 from render_scenes import use_render_variant  # noqa: E402
 from xml_scenes import KIND_HEIGHT, KIND_WIDTH, sky_pixels, write_kind_scene  # noqa: E402
 
-from svlight.mitsuba.lighting_spec import Environment, Lighting
+from svlight.lighting.value import Lighting, own_sky
 from svlight.mitsuba.camera_render import render_camera  # noqa: E402
 from svlight.mitsuba.envmap import environment_emitter_dict  # noqa: E402
 from svlight.mitsuba.variant import is_jit_variant  # noqa: E402
@@ -96,12 +96,6 @@ KINDS = {
 UNDER_TEST = ("block", "panel", "panel_away")
 
 
-def _own_sky(record) -> Lighting:
-    """The record's own sky (as ingested from the file), nothing else changed."""
-    sky = Environment.from_spec(record.environment) if record.environment else None
-    return Lighting(environment=sky)
-
-
 @pytest.fixture(scope="module", autouse=True)
 def render_variant():
     use_render_variant()
@@ -115,7 +109,7 @@ def _renders(path: Path, record) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     vp = record.viewpoints[0]
     pose = {"origin": list(vp.origin), "target": list(vp.target), "up": list(vp.up), "fov_deg": vp.fov_deg}
     ours = render_camera(record, pose, width=KIND_WIDTH, height=KIND_HEIGHT, spp=SPP, seed=3, aov_spp=1,
-                         lighting=_own_sky(record))["rgb"].astype(np.float64)
+                         lighting=Lighting(environment=own_sky(record)))["rgb"].astype(np.float64)
     return ours, ref_a, ref_b
 
 
@@ -191,5 +185,5 @@ def test_envmap_with_its_own_to_world_and_scale_renders_as_mitsuba(tmp_path: Pat
     f = _figures(*_renders(path, record))
     assert _within(f), f
     # The file's pixels as they are (Mitsuba's pole-pinned rows), not re-gridded as svlight's own panoramas.
-    emitter = environment_emitter_dict(Environment.from_spec(record.environment))
+    emitter = environment_emitter_dict(own_sky(record))
     np.testing.assert_array_equal(np.asarray(emitter["bitmap"]), sky_pixels())
