@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 from threedfront_fixtures import (
     CEILING_LAMP, FLOOR_JID, FLOOR_TEXTURE, HOUSE_UID, LAMP, PENDANT, PICTURE, SOFA, SOFA_TEXTURE, TABLE,
     UNPUBLISHED, house_json, write_front_dataset)
-from svlight.scenes.record import SceneError, SceneRecord, Texture
+from svlight.scenes.record import SceneError, SceneRecord, Shape, Texture
 from svlight.scenes.sources import list_houses, load_house
 from svlight.scenes.threedfront import load_front_house
 from svlight.scenes.threedfront.orient import face_normals
@@ -236,8 +236,32 @@ def _broken_mesh_house(kind: str) -> dict:
     return data
 
 
-@pytest.mark.parametrize("kind,why", [("empty", "'xyz' holds 0 numbers"), ("index", "face index out of range"),
-                                      ("nan", "non-finite coordinates")])
+def test_an_empty_mesh_is_counted_not_an_error(tmp_path: Path) -> None:
+    # A real house (0a482eb4-...) holds a customised feature model's "<bottomFace>" with no xyz.
+    d = write_front_dataset(tmp_path, {"b": _broken_mesh_house("empty")})
+    for missing in ("fail", "skip"):
+        rec = load_front_house(d["front"] / "b.json", _section(d, missing=missing))
+        assert rec.meta["empty_meshes"] == ["m-wall-br"] and rec.meta["skipped_count"] == 0
+        assert not any("m-wall-br" in s.name for s in rec.shapes) and len(rec.rooms) == 2
+
+
+def test_placements_of_entries_the_release_left_out_are_counted(tmp_path: Path) -> None:
+    # Real houses place doors and windows (named again in "extension.door") whose furniture
+    # entries are not in the file at all: ~540 placements over 12 published houses.
+    data = house_json("dangling")
+    data["scene"]["room"][0]["children"].append(
+        {"ref": "5143/model", "instanceid": "furniture/290", "pos": [1, 0, 1], "rot": [0, 0, 0, 1], "scale": [1, 1, 1]})
+    d = write_front_dataset(tmp_path / "dangling", {"h": data})
+    plain = write_front_dataset(tmp_path / "plain", {"h": house_json("dangling")})
+    before = load_front_house(plain["front"] / "h.json", _section(plain))
+    rec = load_front_house(d["front"] / "h.json", _section(d))  # the default policy: no error
+    room = data["scene"]["room"][0]["instanceid"]
+    assert rec.meta["unresolved_refs"] == [f"{room}/furniture/290: 5143/model"]
+    assert rec.meta["unpublished"] == before.meta["unpublished"] + 1 and rec.meta["skipped_count"] == 0
+    assert len(rec.shapes) == len(before.shapes)
+
+
+@pytest.mark.parametrize("kind,why", [("index", "face index out of range"), ("nan", "non-finite coordinates")])
 def test_a_broken_mesh_fails_or_skips_only_itself(tmp_path: Path, kind: str, why: str) -> None:
     d = write_front_dataset(tmp_path, {"b": _broken_mesh_house(kind)})
     house = d["front"] / "b.json"
@@ -524,6 +548,39 @@ def test_orientation_rules_on_their_own() -> None:
     assert face_normals(head, orient_faces(head, np.array([[0, 1, 2]]), "into_room", floor, (0, 2.6))[0])[0][0, 1] < 0
     with pytest.raises(ValueError, match="unknown orientation rule"):
         orient_faces(wall, faces, "sideways")
+
+
+def test_a_coffered_ceilings_steps_face_into_the_room() -> None:
+    # Real Ceiling / CustomizedCeiling meshes of 3D-FRONT houses are coffers: a dropped band at
+    # 2.6 m round a recess at 2.8 m, joined by upright step faces (about half of their faces in
+    # the 12 published houses measured). Flat faces face down; the steps face the room's centre,
+    # where they are seen from (the record's winding is what exports and one-sided emitters read).
+    from svlight.scenes.threedfront.checks import house_checks
+    from svlight.scenes.threedfront.orient import Footprint, orient_faces
+
+    floor = Footprint(np.array([[[0, 0], [4, 0], [4, 3]], [[0, 0], [4, 3], [0, 3]]], float))
+    x0, x1, z0, z1, lo, hi = 0.5, 3.5, 0.5, 2.5, 2.6, 2.8
+    v = np.array([[x0, lo, z0], [x1, lo, z0], [x1, lo, z1], [x0, lo, z1],
+                  [x0, hi, z0], [x1, hi, z0], [x1, hi, z1], [x0, hi, z1]], float)
+    steps = np.array([[0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]])
+    recess = np.array([[4, 5, 6], [4, 6, 7]])
+    faces = np.concatenate([steps[::2, ::-1], steps[1::2], recess])  # mixed winding, as in the files
+    out, _ = orient_faces(v, faces, "down", floor, (0.0, hi))
+    n, _ = face_normals(v, out)
+    c = v[out].mean(axis=1)
+    assert np.all(n[-2:, 1] < -0.99)
+    towards = np.einsum("ij,ij->i", n[:8][:, [0, 2]], np.array([2.0, 1.5]) - c[:8][:, [0, 2]])
+    assert np.all(towards > 0)
+    floor_v = np.array([[0, 0, 0], [4, 0, 0], [4, 0, 3], [0, 0, 3]], float)
+    shapes = [Shape(name="r/Floor/f", label="floor", room=0, vertices=floor_v.astype(np.float32),
+                    faces=np.array([[0, 2, 1], [0, 3, 2]], np.int32)),
+              Shape(name="r/Ceiling/c", label="ceiling", room=0, vertices=v.astype(np.float32),
+                    faces=out.astype(np.int32))]
+    checks = house_checks(SceneRecord(house_id="c", source="3dfront", shapes=shapes, rooms=[]))
+    assert checks["ceiling_down"] == 1.0 and checks["ceiling_faces"] == 2
+    assert checks["steps_into_room"] == 1.0 and checks["step_faces"] == 8
+    shapes[1].faces = faces.astype(np.int32)  # as the file wound them: the check sees it
+    assert house_checks(SceneRecord(house_id="c", source="3dfront", shapes=shapes, rooms=[]))["steps_into_room"] == 0.5
 
 
 def test_bay_panes_are_told_from_frames_by_size_and_connection() -> None:

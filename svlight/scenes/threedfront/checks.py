@@ -2,9 +2,11 @@
 
 All are measured on the record as the renderer gets it (its triangles' winding and, where a
 shape has them, its shading normals):
-- ``floor_up`` / ``ceiling_down``: fraction of floor (ceiling) faces facing +Y (-Y);
+- ``floor_up`` / ``ceiling_down``: fraction of the flat floor (ceiling) faces facing +Y (-Y);
 - ``walls_into_room``: of the upright faces of ``WallInner`` shapes with a room, those that have
   the room's floor on exactly one side: the fraction facing that side;
+- ``steps_into_room``: the upright faces of ceilings and floors (a coffered or dropped ceiling's
+  steps), all over their room's floor: the fraction facing the floor's centre (convex rooms);
 - ``lamps_below_ceiling``: emitting shapes of furniture whose top is under the ceiling above them;
 - ``outside_envelope``: shapes reaching past the house's floors, walls and ceilings by over 0.5 m;
 - ``oversized``: furniture shapes larger than any furnishing (``units.MAX_OBJECT_M``), i.e. a
@@ -26,7 +28,7 @@ ENVELOPE_M = 0.5
 
 def _facing(shape: Shape, sign: float) -> tuple[int, int]:
     n, area = face_normals(shape.vertices, shape.faces)
-    ok = area > 0
+    ok = (area > 0) & (np.abs(n[:, 1]) > FLAT)  # a step's upright faces are counted with the walls
     good = n[:, 1] * sign > 0
     if shape.normals is not None:  # shading normals must agree too
         good &= np.asarray(shape.normals, np.float64)[shape.faces].mean(axis=1)[:, 1] * sign > 0
@@ -51,6 +53,16 @@ def house_checks(record: SceneRecord) -> dict[str, Any]:
         front, back = wall_sides(s.vertices, s.faces, prints[s.room])
         good += int(np.sum(upright & front & ~back))
         bad += int(np.sum(upright & back & ~front))
+    steps = [0, 0]
+    for s in floors + ceilings:
+        if s.room < 0 or not prints.get(s.room):
+            continue
+        n, area = face_normals(s.vertices, s.faces)
+        c = s.vertices.astype(np.float64)[s.faces].mean(axis=1)
+        upright = (np.abs(n[:, 1]) <= FLAT) & (area > 0)
+        towards = np.einsum("ij,ij->i", n[:, [0, 2]], prints[s.room].centre[None, :] - c[:, [0, 2]]) > 0
+        steps[0] += int(np.sum(upright & towards))
+        steps[1] += int(upright.sum())
     lamps = [s for s in record.shapes if s.label == "light" and s.room >= 0 and "/furniture/" in s.name]
     below = 0
     for s in lamps:
@@ -72,5 +84,6 @@ def house_checks(record: SceneRecord) -> dict[str, Any]:
         "floor_up": float(up[0] / up[1]) if up[1] else float("nan"), "floor_faces": int(up[1]),
         "ceiling_down": float(down[0] / down[1]) if down[1] else float("nan"), "ceiling_faces": int(down[1]),
         "walls_into_room": float(good / (good + bad)) if good + bad else float("nan"), "wall_faces": good + bad,
+        "steps_into_room": float(steps[0] / steps[1]) if steps[1] else float("nan"), "step_faces": steps[1],
         "lamps": len(lamps), "lamps_below_ceiling": below, "outside_envelope": outside, "oversized": oversized,
     }

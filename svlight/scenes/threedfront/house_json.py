@@ -20,9 +20,12 @@ What is read (the published schema, as the 3D-FRONT toolbox, BlenderProc and ATI
 - ``scene.room[]``: ``type``, ``instanceid`` and ``children[]`` placing a furniture or mesh uid
   (``ref``) with ``pos``, ``rot`` (quaternion x, y, z, w) and ``scale``.
 Room-level transforms are not applied (the children's are world placements, as the toolbox reads them).
-A mesh entry that cannot be used (no vertices, no triangles, a face index out of range, a
-non-finite or non-numeric coordinate) is not an error of the house: ``FrontHouse.bad_meshes``
-holds its reason and the loader applies the ``missing`` policy to that mesh alone.
+A mesh entry without vertices or triangles draws nothing: ``FrontHouse.empty_meshes`` lists it
+(real houses hold such entries, e.g. the empty ``<bottomFace>`` of a customised feature model) and
+nothing is lost by leaving it out. A mesh entry that cannot be used (a face index out of range, a
+non-finite or non-numeric coordinate, counts that are not triangles) is not an error of the house:
+``FrontHouse.bad_meshes`` holds its reason and the loader applies the ``missing`` policy to that
+mesh alone.
 """
 
 from __future__ import annotations
@@ -94,6 +97,11 @@ class FrontHouse:
     materials: dict[str, FrontMaterial]
     rooms: list[FrontRoom]
     bad_meshes: dict[str, str] = field(default_factory=dict)  # mesh uid -> why it cannot be used
+    empty_meshes: list[str] = field(default_factory=list)  # uids of mesh entries without geometry
+
+
+class EmptyMesh(ValueError):
+    """A mesh entry with no vertices or no triangles: nothing to draw."""
 
 
 def read_house_json(path: str | Path) -> dict[str, Any]:
@@ -132,11 +140,13 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
         # writers put half extents there, which the check's tolerance allows for).
         size = _bbox(f.get("bbox")) or _bbox(f.get("size"))
         furniture[uid] = FrontFurniture(uid, jid, cat, f.get("valid") is True, size)
-    meshes, bad = {}, {}
+    meshes, bad, empty = {}, {}, []
     for i, m in enumerate(_list(data, "mesh", where)):
         uid = _str(m, "uid", f"mesh[{i}]", where)
         try:
             meshes[uid] = _mesh(m, uid)
+        except EmptyMesh:
+            empty.append(uid)
         except ValueError as exc:  # this mesh only: the loader applies the missing policy to it
             bad[uid] = f"mesh[{i}] (uid {uid}, type {str(m.get('type') or '?').strip()}): {exc}"
     materials = {}
@@ -156,7 +166,7 @@ def parse_house(path: str | Path, data: dict[str, Any] | None = None) -> FrontHo
                 rot=_vector(c, "rot", 4, (0.0, 0.0, 0.0, 1.0), ck, where),
                 scale=_vector(c, "scale", 3, (1.0, 1.0, 1.0), ck, where)))
         rooms.append(room)
-    return FrontHouse(p, house_uid(data, p), furniture, meshes, materials, rooms, bad)
+    return FrontHouse(p, house_uid(data, p), furniture, meshes, materials, rooms, bad, empty)
 
 
 def _list(obj: dict[str, Any], key: str, where: str, name: str | None = None) -> list[dict[str, Any]]:
@@ -233,13 +243,15 @@ def _material(m: dict[str, Any], uid: str) -> FrontMaterial:
 def _mesh(m: dict[str, Any], uid: str) -> FrontMesh:
     """One mesh entry; ValueError saying what makes it unusable."""
     xyz = _floats(m.get("xyz"), "xyz")
-    if xyz.size == 0 or xyz.size % 3:
+    f = _floats(m.get("faces"), "faces")
+    if xyz.size == 0 or f.size == 0:
+        raise EmptyMesh(f"'xyz' holds {xyz.size} numbers, 'faces' {f.size} indices")
+    if xyz.size % 3:
         raise ValueError(f"'xyz' holds {xyz.size} numbers, expected a positive multiple of 3")
     if not np.all(np.isfinite(xyz)):
         raise ValueError(f"'xyz' holds {int(np.sum(~np.isfinite(xyz)))} non-finite coordinates")
     v = xyz.reshape(-1, 3)
-    f = _floats(m.get("faces"), "faces")
-    if f.size == 0 or f.size % 3:
+    if f.size % 3:
         raise ValueError(f"'faces' holds {f.size} indices, expected triangles (a multiple of 3)")
     if not np.all(np.isfinite(f)) or not np.all(f == np.round(f)):
         raise ValueError("'faces' must be integer vertex indices")

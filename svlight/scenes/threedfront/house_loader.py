@@ -10,6 +10,9 @@ absent).
 What real files hold, and what the record makes of it (docs/scenes.md):
 - furniture entries without ``valid: true`` are unpublished models: left out and counted
   (``meta["unpublished"]``: placements, ``meta["unpublished_entries"]``: entries), never an error;
+  so are placements whose ``ref`` names no entry at all (real files place doors and windows their
+  release left out of ``furniture``: ``meta["unresolved_refs"]`` lists them, room/child: ref) and
+  mesh entries without vertices or triangles (``meta["empty_meshes"]``: nothing to draw);
 - house meshes get no shading normals (the file's are not normals): their winding is set from
   what they are (``orient``: floors up, ceilings down, walls into their room, reveals into
   their opening); ``meta["facing"]`` counts the faces turned and the file normals that
@@ -27,8 +30,8 @@ What real files hold, and what the record makes of it (docs/scenes.md):
   listed (``meta["outside"]``).
 
 What is missing or broken — a model folder, ``raw_model.obj``, ``texture.png``, a category,
-a mesh texture, a mesh entry without usable geometry, a child whose ``ref`` resolves to
-nothing — fails the house with a one-line reason naming the house, the entry and the file
+a mesh texture, a mesh entry whose geometry is broken (out-of-range face indices, non-finite
+coordinates) — fails the house with a one-line reason naming the house, the entry and the file
 (``missing = "fail"``), or with ``missing = "skip"`` drops that object alone (a mesh texture:
 keeps the mesh's colour) and records the reason in ``meta["skipped"]``.
 """
@@ -58,7 +61,7 @@ from svlight.scenes.threedfront.units import model_scale
 from svlight.scenes.validate import scene_error
 
 # Bump when the same files give another record.
-LOADER_VERSION = 2
+LOADER_VERSION = 3
 MISSING_POLICIES = ("fail", "skip")
 TEXTURE_NAMES = ("texture.png", "texture.jpg")
 ENVELOPE_M = 0.5  # a placement may reach this far past the house's floors, walls and ceilings
@@ -168,13 +171,15 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
     placed: set[str] = set()
     furniture: list[tuple[FrontRoom, FrontChild, FrontFurniture]] = []
     unpublished = 0
+    unresolved: list[str] = []
+    empty = set(house.empty_meshes)
     for room in house.rooms:
         for child in room.children:
             if child.ref in house.meshes:
                 placed.add(child.ref)
                 _add_mesh(b, house.meshes[child.ref], child, room.index, room.name, geometry[room.index], everywhere)
-            elif child.ref in house.bad_meshes:
-                continue  # already reported
+            elif child.ref in house.bad_meshes or child.ref in empty:
+                continue  # reported above / nothing to draw
             elif child.ref in house.furniture:
                 f = house.furniture[child.ref]
                 if not f.valid:
@@ -182,8 +187,10 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
                     continue
                 furniture.append((room, child, f))
             else:
-                b.missing(where, f"house {house.uid}: {room.name} child {child.instance}: ref {child.ref} names no "
-                                 "furniture or mesh entry")
+                # Real files place models their release left out of ``furniture`` altogether (the
+                # doors and windows that ``extension.door`` / ``extension.window`` still name):
+                # unpublished placements like the entries without ``valid``, counted, never an error.
+                unresolved.append(f"{room.name}/{child.instance}: {child.ref}")
     for uid, mesh in house.meshes.items():
         if uid not in placed:
             _add_mesh(b, mesh, None, -1, "house", _RoomGeometry(everywhere, None, []), everywhere)
@@ -194,7 +201,8 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
     meta: dict[str, Any] = {
         "house_file": str(house.path), "future_path": str(future), "loader_version": LOADER_VERSION,
         "room_types": types, "lamps": b.lamps, "skipped": b.skipped,
-        "skipped_count": len(b.skipped), "unpublished": unpublished, "missing_policy": opts.missing,
+        "skipped_count": len(b.skipped), "unpublished": unpublished + len(unresolved),
+        "unresolved_refs": unresolved, "empty_meshes": list(house.empty_meshes), "missing_policy": opts.missing,
         "unpublished_entries": sum(not f.valid for f in house.furniture.values()),
         "unit_hint": "3D-FRONT files are in metres: check the house file",
         "facing": dict(sorted(b.facing.items())), "scaled_models": sorted(

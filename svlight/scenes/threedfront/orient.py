@@ -5,7 +5,8 @@ with the faces: no floor or ceiling face of the houses measured pointed the way 
 does, and about half of the ``WallInner`` faces point backwards). So the loader gives house
 meshes no shading normals and fixes the triangles' winding instead:
 
-- ``up`` (Floor): every face's normal points +Y; ``down`` (Ceiling): -Y;
+- ``up`` (Floor): every flat face's normal points +Y; ``down`` (Ceiling): -Y; their upright faces
+  (the steps of a coffered or dropped ceiling) face into the room as walls do;
 - ``into_room`` (walls): an upright face points to the side of it that lies over its room's
   floor (a point ``PROBE_M`` in front of the face inside the room's floor triangles, the one
   behind it not); where both or neither side does (a free-standing wall, an outer face) it
@@ -104,35 +105,43 @@ def orient_faces(vertices: np.ndarray, faces: np.ndarray, rule: str, footprint: 
     v = np.asarray(vertices, np.float64)
     n, _ = face_normals(v, f)
     c = v[f].mean(axis=1)
-    if rule == "up":
-        flip = n[:, 1] < 0
-    elif rule == "down":
-        flip = n[:, 1] > 0
+    flat = np.abs(n[:, 1]) > FLAT
+    if rule in ("up", "down"):
+        # The steps of a coffered or dropped ceiling (about half the faces of real Ceiling
+        # meshes) are upright: seen from the room like a wall's, so they face into it.
+        flip = (n[:, 1] < 0 if rule == "up" else n[:, 1] > 0) & flat
+        flip |= ~flat & _away_from_room(n, c, v, footprint, outward)
     elif rule == "inward":
         centre = 0.5 * (v[np.unique(f)].min(axis=0) + v[np.unique(f)].max(axis=0))
         flip = np.einsum("ij,ij->i", n, centre - c) < 0
     elif rule == "into_room":
-        flat = np.abs(n[:, 1]) > FLAT
         lo, hi = height if height is not None else (float(v[:, 1].min()), float(v[:, 1].max()))
         mid = 0.5 * (lo + hi)
         flip = np.where(c[:, 1] < mid, n[:, 1] < 0, n[:, 1] > 0) & flat
-        upright = ~flat
-        if footprint:
-            front = footprint.contains((c + PROBE_M * n)[:, [0, 2]])
-            back = footprint.contains((c - PROBE_M * n)[:, [0, 2]])
-            centre = footprint.centre
-        else:
-            front = back = np.zeros(len(f), bool)
-            centre = 0.5 * (v[:, [0, 2]].min(axis=0) + v[:, [0, 2]].max(axis=0))
-        sure = front != back
-        towards = np.einsum("ij,ij->i", n[:, [0, 2]], centre[None, :] - c[:, [0, 2]]) > 0
-        if outward:
-            towards = ~towards
-        flip |= upright & np.where(sure, back, ~towards)
+        flip |= ~flat & _away_from_room(n, c, v, footprint, outward)
     else:
         raise ValueError(f"unknown orientation rule {rule!r}")
     f[flip] = f[flip][:, ::-1]
     return f, int(flip.sum())
+
+
+def _away_from_room(n: np.ndarray, c: np.ndarray, v: np.ndarray, footprint: Footprint | None,
+                    outward: bool) -> np.ndarray:
+    """Per face: does it face away from its room (``outward``: towards it)?
+
+    The side over the room's floor decides where exactly one side is; else the direction to the
+    floor's centre (the box centre of the vertices without a floor)."""
+    if footprint:
+        front = footprint.contains((c + PROBE_M * n)[:, [0, 2]])
+        back = footprint.contains((c - PROBE_M * n)[:, [0, 2]])
+        centre = footprint.centre
+    else:
+        front = back = np.zeros(len(n), bool)
+        centre = 0.5 * (v[:, [0, 2]].min(axis=0) + v[:, [0, 2]].max(axis=0))
+    towards = np.einsum("ij,ij->i", n[:, [0, 2]], centre[None, :] - c[:, [0, 2]]) > 0
+    if outward:
+        towards = ~towards
+    return np.where(front != back, back, ~towards)
 
 
 def ceiling_over(ceilings: list[tuple[np.ndarray, np.ndarray]], xz: np.ndarray) -> float | None:
