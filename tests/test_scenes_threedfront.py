@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from threedfront_fixtures import (
     CEILING_LAMP, FLOOR_JID, FLOOR_TEXTURE, HOUSE_UID, LAMP, PENDANT, PICTURE, SOFA, SOFA_TEXTURE, TABLE,
-    UNPUBLISHED, house_json, write_front_dataset)
+    EMPTY_MESH, UNPUBLISHED, UNRESOLVED, house_json, write_front_dataset)
 from svlight.scenes.record import SceneError, SceneRecord, Shape, Texture
 from svlight.scenes.sources import list_houses, load_house
 from svlight.scenes.threedfront import load_front_house
@@ -84,9 +84,12 @@ def test_labels_rooms_openings_and_unpublished_entries(record: SceneRecord) -> N
     (door,) = _by_label(record, "door")
     assert np.allclose(door.vertices.min(0), (3.95, 0.0, 1.0)) and np.allclose(door.vertices.max(0), (4.05, 2.1, 1.9))
     assert len(_by_label(record, "floor")) == 2 and {s.room for s in _by_label(record, "floor")} == {0, 1}
-    # Entries without "valid" (a door and a window, never published) are counted, not errors.
-    assert record.meta["unpublished"] == 2 and record.meta["unpublished_entries"] == 2
-    assert not any(u in s.name for s in record.shapes for u in UNPUBLISHED)
+    # Entries without "valid" (a door and a window, never published) are counted, not errors; so
+    # is a door placed with no entry at all, and a mesh entry with no geometry.
+    assert record.meta["unpublished"] == 3 and record.meta["unpublished_entries"] == 2
+    assert record.meta["unresolved_refs"] == [f"LivingRoom-101/furniture/9: {UNRESOLVED}"]
+    assert record.meta["empty_meshes"] == [EMPTY_MESH]
+    assert not any(u in s.name for s in record.shapes for u in (*UNPUBLISHED, UNRESOLVED, "bottomFace"))
     assert record.meta["skipped"] == [] and record.meta["skipped_count"] == 0
     assert record.meta["outside"] == []
 
@@ -236,29 +239,12 @@ def _broken_mesh_house(kind: str) -> dict:
     return data
 
 
-def test_an_empty_mesh_is_counted_not_an_error(tmp_path: Path) -> None:
-    # A real house (0a482eb4-...) holds a customised feature model's "<bottomFace>" with no xyz.
+def test_an_emptied_wall_is_counted_not_an_error_under_either_policy(tmp_path: Path) -> None:
     d = write_front_dataset(tmp_path, {"b": _broken_mesh_house("empty")})
     for missing in ("fail", "skip"):
         rec = load_front_house(d["front"] / "b.json", _section(d, missing=missing))
-        assert rec.meta["empty_meshes"] == ["m-wall-br"] and rec.meta["skipped_count"] == 0
+        assert rec.meta["empty_meshes"] == ["m-wall-br", EMPTY_MESH] and rec.meta["skipped_count"] == 0
         assert not any("m-wall-br" in s.name for s in rec.shapes) and len(rec.rooms) == 2
-
-
-def test_placements_of_entries_the_release_left_out_are_counted(tmp_path: Path) -> None:
-    # Real houses place doors and windows (named again in "extension.door") whose furniture
-    # entries are not in the file at all: ~540 placements over 12 published houses.
-    data = house_json("dangling")
-    data["scene"]["room"][0]["children"].append(
-        {"ref": "5143/model", "instanceid": "furniture/290", "pos": [1, 0, 1], "rot": [0, 0, 0, 1], "scale": [1, 1, 1]})
-    d = write_front_dataset(tmp_path / "dangling", {"h": data})
-    plain = write_front_dataset(tmp_path / "plain", {"h": house_json("dangling")})
-    before = load_front_house(plain["front"] / "h.json", _section(plain))
-    rec = load_front_house(d["front"] / "h.json", _section(d))  # the default policy: no error
-    room = data["scene"]["room"][0]["instanceid"]
-    assert rec.meta["unresolved_refs"] == [f"{room}/furniture/290: 5143/model"]
-    assert rec.meta["unpublished"] == before.meta["unpublished"] + 1 and rec.meta["skipped_count"] == 0
-    assert len(rec.shapes) == len(before.shapes)
 
 
 @pytest.mark.parametrize("kind,why", [("index", "face index out of range"), ("nan", "non-finite coordinates")])

@@ -15,7 +15,16 @@ houses measured for issue 17) differ from the published schema in ways this fixt
 - a floor material whose ``UVTransform`` tiles its texture twice, found by the material's ``jid``
   in the 3D-FRONT-texture folder; a wall material with a ``normaltexture``;
 - a glass coffee table with ``glass_001`` / ``solid_002`` groups (like the real ``d3eb636c-...``);
-- a ceiling lamp whose shade reaches 0.5 m above the ceiling.
+- a ceiling lamp whose shade reaches 0.5 m above the ceiling;
+- a door placed by its room whose furniture entry the release left out altogether (real houses
+  place ~45 such entries each, doors and windows that ``extension.door`` still names), and a mesh
+  entry with empty ``xyz`` / ``faces`` (a customised feature model's ``<bottomFace>``).
+
+Measured on 12 published houses (issue 17), the fixture is harsher than they are in one respect:
+their floors are already wound up and their ceilings down, and their ``normal`` arrays (unit
+length on most meshes, up to 5-9 on some) disagree with the winding on half of the Ceiling, 42%
+of the CustomizedCeiling and 9% of the WallInner faces; the fixture winds floors and ceilings
+the wrong way too, so that orientation is tested, not assumed.
 
 ``write_front_dataset(folder)`` writes ``3D-FRONT/<uid>.json``: two rooms side by side
 (LivingRoom x 0..4, Bedroom x 4..7; z 0..3, 2.6 m high), the living room's window in its z = 0
@@ -38,6 +47,8 @@ from PIL import Image
 HOUSE_UID = "0a1b2c3d-front-fixture"
 SOFA, LAMP, PENDANT, CEILING_LAMP = "sofa-0001", "lamp-0002", "pendant-0003", "ceiling-0005"
 PICTURE, TABLE = "598194f0-cm-0006", "d3eb636c-glass-0007"
+UNRESOLVED = "5143/model"  # placed, but no furniture entry (as in real house 0a17c68b-...)
+EMPTY_MESH = "18073/customizedfeaturemodel_1/18105/customized_feature_model_18105<bottomFace>/16"
 UNPUBLISHED = ("2395/model", "2396/model")  # a door and a window entry without "valid"
 SOFA_TEXTURE = np.array([[[180, 30, 30], [30, 180, 30]], [[30, 30, 180], [200, 200, 40]]], np.uint8)
 FLOOR_TEXTURE = np.full((2, 2, 3), 150, np.uint8)
@@ -184,6 +195,9 @@ def house_json(uid: str = HOUSE_UID, sofa_jid: str = SOFA) -> dict:
                     [((4, 0, 0), (3, 0, 0), (0, H, 0)), ((4, 0, 3), (3, 0, 0), (0, H, 0))]
                     + _x_wall_with_hole(7.0, 0, 3, (BAY[0], BAY[1], BAY[2], BAY[3])), backwards=(0, 2, 4)),
         _mesh_entry("m-bay", "BayWindow", "mat-bay", bay),
+        # As in real house 0a482eb4-...: a customised feature model's face with no geometry.
+        {"aid": [], "jid": "", "uid": EMPTY_MESH, "xyz": [], "normal": [], "uv": [], "faces": [],
+         "material": "mat-wall", "type": "CustomizedFeatureWall"},
     ]
     furniture = [
         {"uid": "f-sofa", "jid": sofa_jid, "title": "sofa", "valid": True},
@@ -208,14 +222,18 @@ def house_json(uid: str = HOUSE_UID, sofa_jid: str = SOFA) -> dict:
                child("f-ceiling-lamp", "furniture/5", pos=[1.0, 2.4, 1.0]),
                child("f-table", "furniture/6", pos=[2.0, 0.0, 1.2]),
                child(UNPUBLISHED[0], "furniture/7", pos=[4.0, 0.0, 1.45]),
-               child(UNPUBLISHED[1], "furniture/8", pos=[2.0, 0.9, -0.1])]
-    bedroom = [child(m, f"mesh/{i}") for i, m in enumerate(("m-floor-br", "m-ceil-br", "m-wall-br", "m-bay"))]
+               child(UNPUBLISHED[1], "furniture/8", pos=[2.0, 0.9, -0.1]),
+               # A door whose entry the release left out of "furniture" (extension.door still names it).
+               child(UNRESOLVED, "furniture/9", pos=[4.0, 0.0, 1.45], rot=[0, 1, 0, 0])]
+    bedroom = [child(m, f"mesh/{i}") for i, m in enumerate(("m-floor-br", "m-ceil-br", "m-wall-br", "m-bay",
+                                                            meshes[-1]["uid"]))]
     bedroom += [child("f-sofa", "furniture/2", pos=[6.5, 0.0, 1.5], rot=[0, s45, 0, s45], scale=[0.8, 1, 1]),
                 child("f-pendant", "furniture/3", pos=[5.5, 2.6, 1.5]),
                 child("f-picture", "furniture/4", pos=[5.5, 1.2, 2.98])]
     return {"uid": uid, "jobid": "fixture", "design_version": "1.0", "code_version": "0.11",
             "north_vector": [0, 1, 0], "furniture": furniture, "mesh": meshes, "material": materials,
-            "extension": {}, "scene": {"ref": "-1", "pos": [0, 0, 0], "rot": [0, 0, 0, 1], "scale": [1, 1, 1],
+            "extension": {"door": [{"type": "interiorDoor", "roomId": "LivingRoom-101", "dir": "outerLeft",
+                                    "ref": [UNRESOLVED]}]}, "scene": {"ref": "-1", "pos": [0, 0, 0], "rot": [0, 0, 0, 1], "scale": [1, 1, 1],
                                        "room": [{"type": "LivingRoom", "instanceid": "LivingRoom-101", "size": 12.0,
                                                  "pos": [0, 0, 0], "rot": [0, 0, 0, 1], "scale": [1, 1, 1],
                                                  "children": living},
