@@ -1,22 +1,28 @@
-"""Sample 3D-FRONT houses furnished with the real 3D-FUTURE models the dataset's tool repositories publish.
+"""Real 3D-FRONT houses, and sample houses furnished with the real 3D-FUTURE models the dataset's tool repositories publish.
 
-``scripts/fetch_3dfront_samples.sh`` copies six real ``raw_model.obj`` files (3D-FUTURE-ToolBox)
-and the toolbox's model table into a folder, ``--samples`` here. No public
-repository publishes 3D-FRONT house files, so this script writes two houses in the house-file
-schema with the quirks of real ones (the layout of ``tests/threedfront_fixtures.py``: unpublished
-door / window entries without ``valid``, bogus normals, reveals, a bay window, numeric strings,
-UVTransform, a lamp through the ceiling) and places the real models in them where the fixture
-has furniture: a 2.08 m model where its sofa stands, the glass table (``glass_001`` group),
-the centimetre frame ``598194f0-...`` (no size in the toolbox table: found by its size alone),
-and three smaller models in the bedroom (sizes, where the table has them, as the entries'
-``bbox``). The toolbox publishes no textures: each real model gets a uniform grey stand-in
-``texture.png``; the lamps are the fixture's. Also writes ``build.toml`` (source = "3dfront"
-at CPU-sized renders: give ``--full`` for the default sizes). Prints, per house, the figures
-issue 17 asks for (entries, unpublished, centimetre models scaled, facing fractions, lamps).
+``scripts/fetch_3dfront_samples.sh`` copies into a folder (``--samples`` here) what public
+repositories publish of the dataset: twelve real house files (``3D-FRONT-real/``), six real
+``raw_model.obj`` files and the toolbox's model table (``3D-FUTURE-model/``).
 
-    scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone> <samples>
-    python benchmarks/threedfront_samples.py --samples <samples> [--full]
-    python -m svlight build <samples>/build.toml --out ROOT --until split
+``--real``: the published houses as they are. Their furniture's 3D-FUTURE models are not public
+(one of the six real models is placed in them): each published entry gets the real model where
+there is one, else a stand-in box of the entry's size (``3D-FUTURE-standin/``; categories from the
+house files). Writes ``build-real.toml`` and prints, per house, what the loader made of it on the
+default config: entries, unpublished placements (no ``valid``, or no entry at all), empty meshes,
+skips, centimetre models, facing fractions, lamps below their ceiling, objects outside the house.
+
+Without ``--real``: two houses in the house-file schema with the quirks of
+``tests/threedfront_fixtures.py``, with the real models where the fixture has furniture: a 2.08 m
+model where its sofa stands, the glass table (``glass_001`` group), the centimetre frame
+``598194f0-...`` (no size in the toolbox table: found by its size alone), and three smaller
+models in the bedroom. The toolbox publishes no textures: each real model gets a uniform grey
+stand-in ``texture.png``; the lamps are the fixture's. Writes ``build.toml``.
+
+Both configs render at CPU sizes (``--full``: the default sizes).
+
+    scripts/fetch_3dfront_samples.sh <3D-FUTURE-ToolBox clone> <3D-FRONT-ToolBox clone> <samples> <houses clone>
+    python benchmarks/threedfront_samples.py --samples <samples> --real [--full]
+    python -m svlight build <samples>/build-real.toml --out ROOT --until split
     python benchmarks/threedfront_samples.py --build ROOT   # per house: images, luminance, cameras, probes
 """
 
@@ -33,7 +39,7 @@ from PIL import Image
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from threedfront_fixtures import house_json, write_front_dataset  # noqa: E402
+from threedfront_fixtures import house_json, write_front_dataset, write_standin_models  # noqa: E402
 from svlight.scenes.threedfront import load_front_house  # noqa: E402
 from svlight.scenes.threedfront.checks import house_checks  # noqa: E402
 
@@ -77,6 +83,41 @@ def sample_house(uid: str, table: dict, turn: bool) -> dict:
     return data
 
 
+def real_houses(root: Path, full: bool) -> None:
+    """The published house files under ``root/3D-FRONT-real``: stand-in models, a build config and
+    the loader's figures per house on the default config (``missing = "fail"``)."""
+    houses = root / "3D-FRONT-real"
+    files = sorted(houses.glob("*.json"))
+    if not files:
+        sys.exit(f"{houses}: no house files: run scripts/fetch_3dfront_samples.sh with the houses' clone first")
+    counts = write_standin_models(houses, root / "3D-FUTURE-model", root / "3D-FUTURE-standin")
+    print(f"3D-FUTURE-standin: {counts['real']} real models, {counts['boxes']} stand-in boxes (the models are "
+          f"not public), {counts['unknown']} without a category")
+    (root / "build-real.toml").write_text(
+        '# Published 3D-FRONT houses; furniture: stand-in boxes of each entry\'s size where the\n'
+        '# 3D-FUTURE model is not on disk (benchmarks/threedfront_samples.py --real).\n'
+        '[scenes]\nsource = "3dfront"\npaths = ["3D-FRONT-real"]\n[scenes.threedfront]\n'
+        'future_path = "3D-FUTURE-standin"\n' + ("" if full else _SMALL))
+    section = {"future_path": str(root / "3D-FUTURE-standin")}
+    cols = ("entries", "unpub", "no entry", "empty", "skipped", "cm", "floor up", "ceil down", "steps in",
+            "walls in", "lamps", "below", "outside", "oversized")
+    print(f"{'house':<9}" + "".join(f"{c:>10}" for c in cols))
+    for f in files:
+        rec = load_front_house(f, section)  # the default policy: a house that fails stops the script
+        c, m = house_checks(rec), rec.meta
+        entries = len(json.loads(f.read_text())["furniture"])
+        row = (entries, m["unpublished"], len(m["unresolved_refs"]), len(m["empty_meshes"]), m["skipped_count"],
+               len(m["scaled_models"]), f"{c['floor_up']:.1%}", f"{c['ceiling_down']:.1%}",
+               f"{c['steps_into_room']:.1%}", f"{c['walls_into_room']:.1%}", c["lamps"], c["lamps_below_ceiling"],
+               c["outside_envelope"], c["oversized"])
+        print(f"{f.stem[:8]:<9}" + "".join(f"{str(x):>10}" for x in row))
+    print(f"config: {root / 'build-real.toml'}")
+
+
+_SMALL = ('[cameras]\nper_room = 1\n[camera_render]\nwidth = 160\nheight = 120\nspp = 16\naov_spp = 4\n'
+          '[probes]\nface_size = 8\nspp = 64\n[panoramas]\ncount = 2\nwidth = 128\nheight = 64\n')
+
+
 def build_figures(root: str, target: float = 0.18) -> None:
     """Per house of a build: camera images and their median luminance against the target, cameras
     kept / rejected and whether each kept one stands inside its room's box, probes kept / dropped."""
@@ -118,9 +159,16 @@ def main() -> None:
     ap.add_argument("--samples", default="", help="the folder scripts/fetch_3dfront_samples.sh wrote")
     ap.add_argument("--full", action="store_true", help="build.toml at the default render sizes")
     ap.add_argument("--build", default="", help="a build root of the sample houses: print its per-house figures")
+    ap.add_argument("--real", action="store_true",
+                    help="the published house files in <samples>/3D-FRONT-real: stand-in models, build-real.toml, figures")
     args = ap.parse_args()
     if args.build:
         build_figures(args.build)
+        return
+    if args.real:
+        if not args.samples:
+            ap.error("--real needs --samples")
+        real_houses(Path(args.samples), args.full)
         return
     if not args.samples:
         ap.error("--samples is required (the folder scripts/fetch_3dfront_samples.sh wrote)")
@@ -143,9 +191,7 @@ def main() -> None:
             info.append({"model_id": jid, "super-category": "Unknown",
                          "category": f"toolbox category {cid[:8]}" if cid else "unknown", "style": None})
     (future / "model_info.json").write_text(json.dumps(info))
-    sizes = ("" if args.full else
-             '[cameras]\nper_room = 1\n[camera_render]\nwidth = 160\nheight = 120\nspp = 16\naov_spp = 4\n'
-             '[probes]\nface_size = 8\nspp = 64\n[panoramas]\ncount = 2\nwidth = 128\nheight = 64\n')
+    sizes = "" if args.full else _SMALL
     (root / "build.toml").write_text(
         '# Sample 3D-FRONT houses with real 3D-FUTURE models (benchmarks/threedfront_samples.py).\n'
         '[scenes]\nsource = "3dfront"\npaths = ["3D-FRONT"]\n[scenes.threedfront]\n'

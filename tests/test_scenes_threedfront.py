@@ -607,3 +607,27 @@ def test_a_door_to_the_outside_gets_a_portal_an_inner_one_does_not(tmp_path: Pat
     assert portals == {"m-window", "m-door-out"}  # not the inner door m-door
     out = next(s for s in rec.shapes if s.name.endswith("m-door-out/opening"))
     assert np.allclose(out.vertices[:, 0], -0.1) and np.allclose(out.vertices.max(0)[[1, 2]], (top, z1))
+
+
+def test_published_houses_ingest_and_face_right_on_the_default_config(tmp_path: Path) -> None:
+    """The must-holds of issue 17 on the real house files scripts/fetch_3dfront_samples.sh copies."""
+    import os
+
+    from svlight.scenes.threedfront.checks import house_checks
+    from threedfront_fixtures import write_standin_models
+
+    root = Path(os.environ.get("SVLIGHT_3DFRONT_SAMPLES", "") or "/nonexistent")
+    files = sorted((root / "3D-FRONT-real").glob("*.json"))
+    if not files:
+        pytest.skip("set SVLIGHT_3DFRONT_SAMPLES to a folder fetch_3dfront_samples.sh wrote with the houses' clone")
+    write_standin_models(root / "3D-FRONT-real", root / "3D-FUTURE-model", tmp_path / "future")
+    for f in files:
+        data = json.loads(f.read_text())
+        rec = load_front_house(f, {"future_path": str(tmp_path / "future")})  # missing = "fail"
+        c, m = house_checks(rec), rec.meta
+        unpublished = sum(1 for e in data["furniture"] if e.get("valid") is not True)
+        assert m["skipped_count"] == 0 and m["unpublished_entries"] == unpublished, f.name
+        assert c["floor_up"] >= 0.99 and c["ceiling_down"] >= 0.99 and c["walls_into_room"] >= 0.99, (f.name, c)
+        assert c["outside_envelope"] == 0 and c["oversized"] == 0, (f.name, c)
+        assert c["lamps_below_ceiling"] == c["lamps"], (f.name, c)
+        assert all(np.isfinite(s.vertices).all() for s in rec.shapes)

@@ -281,3 +281,62 @@ def write_front_dataset(folder: Path, houses: dict[str, dict] | None = None) -> 
     (textures / FLOOR_JID).mkdir(parents=True, exist_ok=True)
     Image.fromarray(FLOOR_TEXTURE).save(textures / FLOOR_JID / "texture.png")
     return {"front": front, "future": future, "textures": textures}
+
+
+def _entry_size(entry: dict, table: dict) -> tuple[float, float, float]:
+    """A furniture entry's model size (x across, y up, z deep), metres.
+
+    The toolbox's model table first (centimetres; xLen across, zLen up, yLen deep), then the entry:
+    real files write ``size`` as (across, deep, up) and ``bbox`` as (across, up, deep), ``bbox``
+    sometimes nested one level (``[[x, y, z]]``)."""
+    box = (table.get(entry["jid"]) or {}).get("boundingBox")
+    if box:
+        return box["xLen"] / 100.0, box["zLen"] / 100.0, box["yLen"] / 100.0
+    if entry.get("size"):
+        w, d, h = np.asarray(entry["size"], float).reshape(-1)[:3]
+        return float(w), float(h), float(d)
+    w, h, d = np.asarray(entry["bbox"], float).reshape(-1)[:3]
+    return float(w), float(h), float(d)
+
+
+def write_standin_models(houses: Path, real_models: Path | None, out: Path) -> dict[str, int]:
+    """A 3D-FUTURE-shaped model folder for real house files whose models are not public.
+
+    For every published furniture entry (``valid: true``) of the house files in ``houses``: the
+    real ``raw_model.obj`` where ``real_models`` has it, else a closed box of the entry's size
+    standing on its origin (x, z centred, y from 0 up, as 3D-FUTURE models stand); a grey
+    ``texture.png``; and a ``model_info.json`` giving each model the category its entries give
+    (``category``, else the ``title``'s first part, else the category another entry with the same
+    ``sourceCategoryId`` gives, else "unknown"). Returns counts: real, boxes, unknown categories."""
+    table_file = real_models / "model_info_toolbox.json" if real_models else None
+    table = json.loads(table_file.read_text()) if table_file and table_file.is_file() else {}
+    entries = []
+    for f in sorted(houses.glob("*.json")):
+        for e in json.loads(f.read_text())["furniture"]:
+            entries.append((e, e.get("category") or str(e.get("title") or "").split("/")[0]))
+    by_source = {e["sourceCategoryId"]: cat for e, cat in entries if cat and e.get("sourceCategoryId")}
+    out.mkdir(parents=True, exist_ok=True)
+    info: dict[str, dict] = {}
+    counts = {"real": 0, "boxes": 0, "unknown": 0}
+    grey = np.full((4, 4, 3), 160, np.uint8)
+    for e, cat in entries:
+        jid = e["jid"]
+        if e.get("valid") is not True or jid in info:
+            continue
+        folder = out / jid
+        folder.mkdir(exist_ok=True)
+        real = real_models / jid / "raw_model.obj" if real_models else None
+        if real is not None and real.is_file():
+            (folder / "raw_model.obj").write_bytes(real.read_bytes())
+            counts["real"] += 1
+        else:
+            w, h, d = _entry_size(e, table)
+            write_obj(folder / "raw_model.obj", {"standin": _box(-w / 2, 0.0, -d / 2, w / 2, h, d / 2)})
+            counts["boxes"] += 1
+        Image.fromarray(grey).save(folder / "texture.png")
+        cid = e.get("sourceCategoryId") or (table.get(jid) or {}).get("category_id")
+        category = cat or by_source.get(cid) or "unknown"
+        counts["unknown"] += category == "unknown"
+        info[jid] = {"model_id": jid, "super-category": "", "category": category, "style": None}
+    (out / "model_info.json").write_text(json.dumps(list(info.values())))
+    return counts
