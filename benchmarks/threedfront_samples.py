@@ -1,4 +1,4 @@
-"""Real 3D-FRONT houses, and sample houses furnished with the real 3D-FUTURE models the dataset's tool repositories publish.
+"""Real 3D-FRONT houses, and sample houses with the real 3D-FUTURE models that the dataset's tools publish.
 
 ``scripts/fetch_3dfront_samples.sh`` copies into a folder (``--samples`` here) what public
 repositories publish of the dataset: twelve real house files (``3D-FRONT-real/``), six real

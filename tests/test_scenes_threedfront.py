@@ -208,6 +208,15 @@ def test_materials_as_the_file_says(record: SceneRecord, tmp_path: Path) -> None
         d["textures"] / FLOOR_JID / "texture.png"
     assert mesh_texture_file(str(d["textures"]), f"https://x.invalid/i/{FLOOR_JID}/a.jpg") == \
         d["textures"] / FLOOR_JID / "texture.png"
+    # Colours are albedos no brighter than white paint: the ceiling's (250, 250, 250) and the
+    # real houses' many (255, 255, 255) reflect 90%, not 96-100%; a wall's hue is kept.
+    from svlight.scenes.record import srgb_to_linear
+    from svlight.scenes.threedfront.house_loader import MAX_ALBEDO
+
+    ceiling = next(s for s in record.shapes if s.name.endswith("m-ceil-lr"))
+    assert np.allclose(ceiling.material.base_color, (MAX_ALBEDO,) * 3)
+    wall = next(s for s in record.shapes if s.name.endswith("m-wall-lr"))
+    assert np.allclose(wall.material.base_color, srgb_to_linear(np.array([230, 225, 215]) / 255.0), atol=1e-6)
 
 
 def test_numeric_strings_are_numbers(record: SceneRecord) -> None:
@@ -631,3 +640,25 @@ def test_published_houses_ingest_and_face_right_on_the_default_config(tmp_path: 
         assert c["outside_envelope"] == 0 and c["oversized"] == 0, (f.name, c)
         assert c["lamps_below_ceiling"] == c["lamps"], (f.name, c)
         assert all(np.isfinite(s.vertices).all() for s in rec.shapes)
+
+
+def test_overlays_on_the_shell_are_lifted_off_it_towards_the_room(tmp_path: Path) -> None:
+    # Real files lay customised feature walls, customised ceilings, baseboards and door pockets
+    # coplanar with the shell behind them (140 m² within 1 mm in one published house; 3 m² left
+    # after the lift): the two surfaces would z-fight. The overlay ends up OVERLAY_M in front.
+    from svlight.scenes.threedfront.orient import OVERLAY_M
+    from threedfront_fixtures import _mesh_entry
+
+    data = house_json("overlay")
+    panel = _mesh_entry("m-feature", "CustomizedFeatureWall", "mat-wall", [((1, 0.5, 3), (0, 1.5, 0), (2, 0, 0))])
+    data["mesh"].append(panel)
+    data["scene"]["room"][0]["children"].append(
+        {"ref": "m-feature", "instanceid": "mesh/9", "pos": [0, 0, 0], "rot": [0, 0, 0, 1], "scale": [1, 1, 1]})
+    d = write_front_dataset(tmp_path, {"h": data})
+    rec = load_front_house(d["front"] / "h.json", _section(d))
+    (shape,) = [s for s in rec.shapes if s.name.endswith("m-feature")]
+    wall = next(s for s in rec.shapes if s.name.endswith("m-wall-lr"))
+    assert np.allclose(shape.vertices[:, 2], 3.0 - OVERLAY_M, atol=1e-6)  # into the room (z < 3)
+    assert np.isclose(wall.vertices[:, 2].max(), 3.0)  # the shell stays where it is
+    n, _ = face_normals(shape.vertices, shape.faces)
+    assert np.all(n[:, 2] < -0.99)  # and faces the room

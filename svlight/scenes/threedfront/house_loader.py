@@ -14,16 +14,18 @@ What real files hold, and what the record makes of it (docs/scenes.md):
   release left out of ``furniture``: ``meta["unresolved_refs"]`` lists them, room/child: ref) and
   mesh entries without vertices or triangles (``meta["empty_meshes"]``: nothing to draw);
 - house meshes get no shading normals (the file's are not normals): their winding is set from
-  what they are (``orient``: floors up, ceilings down, walls into their room, reveals into
-  their opening); ``meta["facing"]`` counts the faces turned and the file normals that
-  disagreed;
+  what they are (``orient``: floors up, ceilings down, walls and ceiling steps into their room,
+  reveals into their opening); ``meta["facing"]`` counts the faces turned and the file normals
+  that disagreed; meshes mounted on the shell (baseboards, customised ceilings and feature walls)
+  and reveals are lifted ``OVERLAY_M`` off the surface that real files lay them on (coplanar
+  surfaces z-fight into speckle);
 - openings (``openings``): Window / Door / Hole / Pocket meshes are solid reveals, a Window
   (and a Door or Hole that leads outdoors) also a portal across the opening; BayWindow meshes
   keep their frames, boards and header and leave only their panes open;
 - models in centimetres are scaled to metres (``units``; ``meta["scaled_models"]``);
 - materials: ``UVTransform`` scales the UVs, a texture is looked up by the material's ``jid``
-  (then by its URL's folder), colours stand where there is none, glass parts of furniture are
-  thin glass, normal maps are dropped and listed (``meta["dropped_maps"]``);
+  (then by its URL's folder), colours stand where there is none (as albedos no brighter
+  than ``MAX_ALBEDO``), glass parts of furniture are thin glass, normal maps are dropped and listed (``meta["dropped_maps"]``);
 - lamps: a lamp reaching above the ceiling over it is lowered to sit under it
   (``meta["lamps"]``: per lamp the rule that chose its emitting faces and how far it moved);
 - a placement whose box leaves the house's envelope by more than ``ENVELOPE_M`` is dropped and
@@ -55,7 +57,8 @@ from svlight.scenes.threedfront.labels import furniture_label, mesh_label
 from svlight.scenes.threedfront.lamps import emitting_faces, is_lamp
 from svlight.scenes.threedfront.openings import (
     BAY_TYPE, EXTERIOR_TYPES, PORTAL_TYPES, REVEAL_TYPES, bay_panes, leads_outside, opening_portal)
-from svlight.scenes.threedfront.orient import Footprint, ceiling_over, face_normals, orient_faces
+from svlight.scenes.threedfront.orient import (
+    OVERLAY_M, OVERLAY_TYPES, Footprint, ceiling_over, face_normals, lift, orient_faces)
 from svlight.scenes.threedfront.transform import flips_winding, place_normals, place_points
 from svlight.scenes.threedfront.units import model_scale
 from svlight.scenes.validate import scene_error
@@ -68,6 +71,7 @@ ENVELOPE_M = 0.5  # a placement may reach this far past the house's floors, wall
 LAMP_GAP_M = 0.01  # a lowered lamp's top sits this far under its ceiling
 GLASS_WORDS = frozenset({"glass", "glazing", "transparent"})  # furniture parts rendered as thin glass
 _MESH_GREY = (0.5, 0.5, 0.5)  # a mesh without a material
+MAX_ALBEDO = 0.9  # a colour's brightest channel as albedo: white paint reflects 80-90%
 _CLEAR = Material(kind="thin_dielectric", base_color=(1.0, 1.0, 1.0), roughness=0.0, name="glass")
 
 
@@ -260,8 +264,7 @@ def _mesh_material(b: _Build, mesh: FrontMesh) -> tuple[Material, FrontMaterial 
     m = b.house.materials.get(mesh.material or "")
     if m is None:
         return Material(kind="diffuse", base_color=_MESH_GREY, name=mesh.type), None
-    colour = tuple(float(x) for x in srgb_to_linear(np.clip(np.asarray(m.color) / 255.0, 0.0, 1.0))) \
-        if m.color is not None else _MESH_GREY
+    colour = _albedo(m.color) if m.color is not None else _MESH_GREY
     if m.normal_texture:
         b.dropped_maps.add(f"material {m.uid}: normal map {m.normal_texture}")
     texture = None
@@ -280,6 +283,18 @@ def _mesh_material(b: _Build, mesh: FrontMesh) -> tuple[Material, FrontMaterial 
             except SceneError as exc:
                 b.missing(*str(exc).split(": ", 1))
     return Material(kind="diffuse", base_color=colour, base_color_texture=texture, name=f"{mesh.type}:{m.uid}"), m
+
+
+def _albedo(color: tuple[float, float, float]) -> tuple[float, float, float]:
+    """A material colour (sRGB 0-255) as a diffuse albedo no brighter than ``MAX_ALBEDO``.
+
+    Most meshes of real houses are ``[255, 255, 255]`` (white paint, or the white a missing texture
+    is multiplied by): albedo 1.0 would reflect every photon forever, which no paint does."""
+    rgb = srgb_to_linear(np.clip(np.asarray(color, np.float64) / 255.0, 0.0, 1.0))
+    peak = float(np.max(rgb))
+    if peak > MAX_ALBEDO:
+        rgb = rgb * (MAX_ALBEDO / peak)  # keep the hue
+    return tuple(float(x) for x in rgb)
 
 
 def _mesh_uvs(mesh: FrontMesh, m: FrontMaterial | None) -> np.ndarray | None:
@@ -318,7 +333,10 @@ def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, r
     if mesh.type in REVEAL_TYPES:
         faces, flipped = orient_faces(v, mesh.faces, "inward")
         b.count("flipped_reveal", flipped)
-        _append_placed(b, name, label, room, v, faces, uvs, material, emission)
+        # Reveals lie on the faces of the wall's cut (a door's Pocket: 10 m² in one published
+        # house): lifted into the opening, they are what is seen.
+        _append_placed(b, name, label, room, lift(v, faces, OVERLAY_M), faces, uvs, material, emission)
+        b.count("lifted_overlay", len(faces))
         portal = opening_portal(v, mesh.faces) if mesh.type in PORTAL_TYPES | EXTERIOR_TYPES else None
         if portal is not None and mesh.type not in PORTAL_TYPES and not leads_outside(portal[0], house_floor.contains):
             portal = None  # an inner door or passage: both sides are the house's
@@ -329,6 +347,9 @@ def _add_mesh(b: _Build, mesh: FrontMesh, child: FrontChild | None, room: int, r
     faces, flipped = orient_faces(v, mesh.faces, rule, geometry.footprint, _height(geometry, v),
                                   outward=mesh.type == "WallOuter")
     b.count(f"flipped_{label}", flipped)
+    if mesh.type in OVERLAY_TYPES:  # off the wall / ceiling it lies on, towards where it is seen from
+        v = lift(v, faces, OVERLAY_M)
+        b.count("lifted_overlay", len(faces))
     _append_placed(b, name, label, room, v, faces, uvs, material, emission)
 
 

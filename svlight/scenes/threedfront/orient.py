@@ -21,6 +21,16 @@ from __future__ import annotations
 import numpy as np
 
 PROBE_M = 0.05  # how far in front of / behind a wall face its room is looked for
+# Meshes mounted on the shell's surfaces. Real files lay them coplanar with the wall, floor or
+# ceiling behind them (per published house, 3-90 m² of Ceiling under CustomizedCeiling, walls
+# under CustomizedFeatureWall, Pocket and Baseboard within 2 mm): rendered as they are, the two
+# surfaces z-fight into speckle. Lifted by ``OVERLAY_M`` off the shell, the overlay is in front
+# (the loader lifts an opening's reveals, Pocket included, the same way, into the opening).
+OVERLAY_TYPES = frozenset({
+    "Baseboard", "Cabinet", "Cornice", "CustomizedFeatureWall", "CustomizedCeiling",
+    "SmartCustomizedCeiling", "ExtrusionCustomizedCeilingModel", "ExtrusionCustomizedBackgroundWall",
+    "CustomizedPersonalizedModel", "LightBand"})
+OVERLAY_M = 0.002
 FLAT = 0.7  # |normal.y| above this: a horizontal face
 _CHUNK = 4096
 
@@ -142,6 +152,20 @@ def _away_from_room(n: np.ndarray, c: np.ndarray, v: np.ndarray, footprint: Foot
     if outward:
         towards = ~towards
     return np.where(front != back, back, ~towards)
+
+
+def lift(vertices: np.ndarray, faces: np.ndarray, distance: float) -> np.ndarray:
+    """The vertices moved ``distance`` along their area-weighted normals (the faces' winding):
+    a flat overlay moves off the surface it lies on; a closed one grows by about ``distance``."""
+    v = np.asarray(vertices, np.float64)
+    f = np.asarray(faces, np.int64)
+    cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])  # |cross| = 2 x area
+    acc = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(acc, f[:, k], cross)
+    length = np.linalg.norm(acc, axis=1, keepdims=True)
+    n = np.where(length > 1e-12, acc / np.maximum(length, 1e-30), 0.0)
+    return v + distance * n
 
 
 def ceiling_over(ceilings: list[tuple[np.ndarray, np.ndarray]], xz: np.ndarray) -> float | None:
