@@ -25,7 +25,8 @@ What real files hold, and what the record makes of it (docs/scenes.md):
 - models in centimetres are scaled to metres (``units``; ``meta["scaled_models"]``);
 - materials: ``UVTransform`` scales the UVs, a texture is looked up by the material's ``jid``
   (then by its URL's folder), colours stand where there is none (as albedos no brighter
-  than ``MAX_ALBEDO``), glass parts of furniture are thin glass, normal maps are dropped and listed (``meta["dropped_maps"]``);
+  than ``MAX_ALBEDO``), glass parts of furniture are thin glass, normal maps are dropped and
+  listed (``meta["dropped_maps"]``);
 - lamps: a lamp reaching above the ceiling over it is lowered to sit under it
   (``meta["lamps"]``: per lamp the rule that chose its emitting faces and how far it moved);
 - a placement whose box leaves the house's envelope by more than ``ENVELOPE_M`` is dropped and
