@@ -94,3 +94,27 @@ def test_every_material_kind_builds_and_renders(kind: str) -> None:
     white = SceneRecord("w", "mesh", [Shape("board", "wall", SQUARE, FACES, material=Material(base_color=(1, 1, 1)))])
     rgb = render_camera(white, _front(), width=8, height=8, spp=64, aov_spp=1, lighting=SKY, max_depth=2)["rgb"]
     assert rgb[2:6, 2:6].mean() == pytest.approx(1.0, rel=0.02)
+
+
+def test_shapes_with_equal_materials_share_one_bsdf_and_render_as_with_their_own(monkeypatch) -> None:
+    """One BSDF per distinct description (a build's main cost) changes no pixel: BSDFs are pure functions."""
+    from svlight.mitsuba import scene_builder
+
+    grey, red = Material(base_color=(0.5, 0.5, 0.5)), Material(base_color=(0.8, 0.2, 0.2))
+    shapes = [Shape(f"board{i}", "wall", SQUARE + np.float32([2.1 * i - 2.1, 0, 0]), FACES, material=m)
+              for i, m in enumerate((grey, red, grey))]
+    shapes.append(Shape("lamp", "light", SQUARE + np.float32([0, 0, 1.5]), FACES[:, ::-1], emission=(3.0,) * 3,
+                        reflectance=(0.9, 0.9, 0.9)))
+    rec = SceneRecord("s", "mesh", shapes)
+    bsdf = {s.id(): s.bsdf() for s in build_scene(rec).shapes()}
+    assert bsdf[shape_id(0)] is bsdf[shape_id(2)]
+    assert bsdf[shape_id(1)] is not bsdf[shape_id(0)]
+    assert bsdf[shape_id(3)] is not bsdf[shape_id(0)]  # the lamp's own reflectance: another BSDF
+    pose = {"origin": [0.0, -1.5, 3.0], "target": [0.0, 0.0, 0.0], "up": [0.0, 1.0, 0.0], "fov_deg": 70.0}
+    shared = render_camera(rec, pose, width=16, height=12, spp=8, aov_spp=1, lighting=SKY, seed=3)["rgb"]
+    monkeypatch.setattr(scene_builder.BsdfCache, "get", lambda self, description: mi.load_dict(description))
+    own = {s.id(): s.bsdf() for s in build_scene(rec).shapes()}
+    assert own[shape_id(0)] is not own[shape_id(2)]  # the patch gives every shape its own BSDF
+    private = render_camera(rec, pose, width=16, height=12, spp=8, aov_spp=1, lighting=SKY, seed=3)["rgb"]
+    assert shared.max() > 0
+    np.testing.assert_array_equal(shared, private)

@@ -11,6 +11,8 @@ second, reversed copy ``BACK_OFFSET_M`` behind it that emits the other way (Mits
 two-sided area emitter). Windows are not built at all: they are open portals onto the
 environment.
 
+BSDFs are built once per scene and distinct description (``BsdfCache``): shapes that share a
+material share one Mitsuba BSDF (loading a BSDF plugin costs ~5 ms, most of a scene build).
 Textures are built once per scene as ``bitmap`` textures: uint8 sRGB data stays uint8
 with sRGB decoding at lookup (as Mitsuba stores 8-bit image files), float data is linear.
 Record UVs have v up (OBJ); Mitsuba's buffers have v down (row 0 at v = 0), so v is
@@ -76,6 +78,36 @@ class TextureCache:
                 raise ValueError(f"texture '{key}' is not in the record")
             self._built[(key, tint)] = mi.load_dict(_bitmap_dict(self.textures[key], tint))
         return self._built[(key, tint)]
+
+
+class BsdfCache:
+    """Mitsuba BSDFs of one scene build, loaded once per distinct ``load_dict`` description.
+
+    A BSDF is a pure function of its parameters, so shapes with equal descriptions can share
+    one instance (as references in a Mitsuba XML file do). Objects inside a description
+    (built textures, transforms) are keyed by identity: the ``TextureCache`` of the same build
+    hands out one object per texture, and keeps it alive for the build.
+    """
+
+    def __init__(self) -> None:
+        self._built: dict[Any, Any] = {}
+
+    def get(self, description: dict[str, Any]) -> Any:
+        key = _frozen(description)
+        if key not in self._built:
+            self._built[key] = mi.load_dict(description)
+        return self._built[key]
+
+
+def _frozen(value: Any) -> Any:
+    """A hashable key equal for equal descriptions: plain values by value, other objects by identity."""
+    if isinstance(value, dict):
+        return ("dict", tuple(sorted((str(k), _frozen(v)) for k, v in value.items())))
+    if isinstance(value, (list, tuple)):
+        return ("seq", tuple(_frozen(v) for v in value))
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return (type(value).__name__, value)
+    return ("object", id(value))
 
 
 def _bitmap_dict(texture: Texture, tint: tuple[float, float, float]) -> dict[str, Any]:
@@ -145,10 +177,11 @@ def _shape_bsdf(shape: Shape, textures: TextureCache | None) -> dict[str, Any]:
 
 
 def shape_mesh(index: int, shape: Shape, emission: np.ndarray, textures: TextureCache | None = None,
-               back: bool = False) -> mi.Mesh:
+               back: bool = False, bsdfs: BsdfCache | None = None) -> mi.Mesh:
     """One record shape as an ``mi.Mesh`` with its BSDF and, when ``emission`` > 0, an area emitter.
 
     ``back``: the reversed copy of a two-sided emitter, ``BACK_OFFSET_M`` behind the shape.
+    ``bsdfs``: the scene build's shared BSDFs (else the shape gets a BSDF of its own).
     """
     vertices = np.asarray(shape.vertices, np.float32).reshape(-1, 3)
     faces = np.asarray(shape.faces).reshape(-1, 3)
@@ -167,7 +200,8 @@ def shape_mesh(index: int, shape: Shape, emission: np.ndarray, textures: Texture
         faces = faces[:, ::-1]
         normals = None if normals is None else -normals
     props = mi.Properties()
-    props["bsdf"] = mi.load_dict(_shape_bsdf(shape, textures))
+    description = _shape_bsdf(shape, textures)
+    props["bsdf"] = bsdfs.get(description) if bsdfs is not None else mi.load_dict(description)
     if np.max(emission) > 0.0:
         props["emitter"] = mi.load_dict({"type": "area", "radiance": _rgb(emission)})
     mesh = mi.Mesh(
@@ -220,13 +254,14 @@ def mitsuba_scene_dict(
     dropped = lighting.removed_shapes
     scene: dict[str, Any] = {"type": "scene", "integrator": integrator or {"type": "path", "max_depth": -1}}
     textures = TextureCache(record.textures) if record.textures else None
+    bsdfs = BsdfCache()
     for i, shape in enumerate(record.shapes):
         if i in dropped or shape.is_window or len(shape.faces) == 0:
             continue
         emission = np.asarray(shape.emission, np.float64) * scale[i]
-        scene[shape_id(i)] = shape_mesh(i, shape, emission, textures)
+        scene[shape_id(i)] = shape_mesh(i, shape, emission, textures, bsdfs=bsdfs)
         if shape.emitter_two_sided and np.max(emission) > 0.0:
-            scene[shape_id(i) + _BACK_SUFFIX] = shape_mesh(i, shape, emission, textures, back=True)
+            scene[shape_id(i) + _BACK_SUFFIX] = shape_mesh(i, shape, emission, textures, back=True, bsdfs=bsdfs)
     if lighting.environment is not None:
         scene["environment"] = environment_emitter_dict(lighting.environment)
         if lighting.portals:
