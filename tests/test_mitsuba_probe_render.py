@@ -10,8 +10,9 @@ from render_scenes import box_room, lit_room, tilted_frame, use_render_variant
 from svlight.geometry.cubemap import texel_directions, texel_solid_angles
 from svlight.mitsuba.errors import RenderError
 from svlight.mitsuba.lighting_spec import Lighting
-from svlight.mitsuba.probe_render import (probe_depth, render_cubemap, render_cubemap_adaptive, render_probe,
-                                         render_probes, render_probes_adaptive)
+from svlight.mitsuba.probe_render import (probe_depth, probe_depths, render_cubemap, render_cubemap_adaptive,
+                                         render_probe, render_probes, render_probes_adaptive)
+from svlight.mitsuba.raycast import cast_rays
 from svlight.mitsuba.scene_builder import build_scene
 from svlight.mitsuba.sensors import cubemap_sensor
 from svlight.sh.convergence import StopRule, round_seed
@@ -64,6 +65,20 @@ def test_depth_misses_get_the_far_value():
     assert escapes.sum() > 64
     np.testing.assert_allclose(depth[escapes], 33.0)
     np.testing.assert_allclose(depth[~escapes], expected[~escapes], rtol=1e-5)
+
+
+def test_batched_depths_are_the_per_probe_full_casts_bit_for_bit():
+    """All probes' texels in one depth-only cast give each probe's full ``cast_rays`` depth, misses at ``far``."""
+    scene = build_scene(box_room(LO, HI), Lighting(removed_shapes={3}))
+    probes = [(np.array([1.0, 1.2, 0.8]), tilted_frame(-50.0, 15.0)), (np.array([3.1, 2.0, 2.2]), np.eye(3)),
+              (np.array([0.4, 0.3, 2.9]), tilted_frame(170.0, -35.0))]
+    depths = probe_depths(scene, probes, n=10, far=25.0)
+    assert depths.shape == (3, 6, 10, 10) and depths.dtype == np.float32
+    for (p, frame), depth in zip(probes, depths):
+        hits = cast_rays(scene, p[None], texel_directions(10).reshape(-1, 3) @ frame.T)
+        np.testing.assert_array_equal(depth, np.where(hits.hit, hits.t, 25.0).reshape(6, 10, 10).astype(np.float32))
+    assert np.any(depths == 25.0) and np.any(depths < 25.0)
+    assert probe_depths(scene, [], n=4).shape == (0, 6, 4, 4)
 
 
 def test_render_probes_loads_once_and_matches_single_probe_renders():

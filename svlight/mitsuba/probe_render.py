@@ -4,7 +4,8 @@ A probe sits at ``position`` with axes ``frame`` (3x3, columns = probe x, y, z i
 the scene camera's frame, docs/conventions.md). The light cubemap is one render of a ``batch``
 sensor of the 6 faces; the depth cubemap is ray-cast through the texel centres, so it is
 noise-free: the distance in metres along each texel direction, ``far`` where nothing is hit
-(e.g. through a window).
+(e.g. through a window). The depth cubemaps of all probes of a scene are cast in one batch
+(``probe_depths``: one preliminary intersection kernel, no surface interactions).
 
 Light is rendered at a fixed spp (``render_probes``), or adaptively (``render_probes_adaptive``):
 in rounds of a few spp with distinct seeds until the SH coefficients' estimated relative
@@ -23,7 +24,7 @@ import numpy as np
 from svlight.geometry.cubemap import texel_directions
 from svlight.mitsuba.errors import check_finite
 from svlight.mitsuba.integrators import DEFAULT_INTEGRATOR, integrator_dict, resolve_integrator
-from svlight.mitsuba.raycast import cast_rays
+from svlight.mitsuba.raycast import cast_distances
 from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.scene_builder import NO_CHANGE, build_scene
 from svlight.mitsuba.sensors import cubemap_sensor, expand_seeds, film_to_cubemap, mitsuba_seed
@@ -39,9 +40,23 @@ def probe_depth(
     scene: mi.Scene, position: np.ndarray, frame: np.ndarray, n: int, far: float = DEFAULT_FAR_M
 ) -> np.ndarray:
     """Distance (m) from ``position`` to the first surface through each texel centre, float32 ``[6, n, n]``."""
-    dirs = texel_directions(n).reshape(-1, 3) @ np.asarray(frame, np.float64).T
-    hits = cast_rays(scene, np.asarray(position, np.float64)[None], dirs)
-    return np.where(hits.hit, hits.t, float(far)).reshape(6, n, n).astype(np.float32)
+    return probe_depths(scene, [(position, frame)], n, far)[0]
+
+
+def probe_depths(
+    scene: mi.Scene, probes: Sequence[tuple[np.ndarray, np.ndarray]], n: int, far: float = DEFAULT_FAR_M
+) -> np.ndarray:
+    """``probe_depth`` of every (position, frame) in ``probes`` from one batch of rays, float32 ``[P, 6, n, n]``.
+
+    Each ray is cast on its own, so a probe's depth is the same bit for bit alone or in a batch.
+    """
+    texels = texel_directions(n).reshape(-1, 3)
+    if not probes:
+        return np.zeros((0, 6, n, n), np.float32)
+    origins = np.concatenate([np.broadcast_to(np.asarray(p, np.float64), texels.shape) for p, _ in probes])
+    dirs = np.concatenate([texels @ np.asarray(f, np.float64).T for _, f in probes])
+    t, hit = cast_distances(scene, origins, dirs)
+    return np.where(hit, t, float(far)).reshape(len(probes), 6, n, n).astype(np.float32)
 
 
 def render_cubemap(
@@ -131,10 +146,8 @@ def render_probes(
     """
     seeds = expand_seeds(seed, len(probes))
     scene = _probe_scene(record, probes, n, spp, seeds, integrator, max_depth, lighting)
-    return [
-        (render_cubemap(scene, i, spp, s), probe_depth(scene, p, f, n, far))
-        for i, ((p, f), s) in enumerate(zip(probes, seeds))
-    ]
+    lights = [render_cubemap(scene, i, spp, s) for i, s in enumerate(seeds)]
+    return list(zip(lights, probe_depths(scene, probes, n, far)))
 
 
 def render_probes_adaptive(
@@ -152,7 +165,5 @@ def render_probes_adaptive(
     """Like ``render_probes``, each light sampled until ``rule`` stops it: ``[(AdaptiveLight, depth), ...]``."""
     seeds = expand_seeds(seed, len(probes))
     scene = _probe_scene(record, probes, n, rule.round_spp, seeds, integrator, max_depth, lighting)
-    return [
-        (render_cubemap_adaptive(scene, i, s, rule), probe_depth(scene, p, f, n, far))
-        for i, ((p, f), s) in enumerate(zip(probes, seeds))
-    ]
+    lights = [render_cubemap_adaptive(scene, i, s, rule) for i, s in enumerate(seeds)]
+    return list(zip(lights, probe_depths(scene, probes, n, far)))

@@ -54,14 +54,38 @@ def _cast_scalar(scene: mi.Scene, o: np.ndarray, d: np.ndarray):
     return valid, t, n, index
 
 
-def cast_rays(scene: mi.Scene, origins: np.ndarray, directions: np.ndarray) -> RayHits:
-    """First hit of each ray ``origins[i] + t * directions[i]`` (directions are normalised here)."""
+def cast_distances(scene: mi.Scene, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the first hit of each ray and whether it hit: ``(t float64 [N], hit bool [N])``, ``t`` inf on a miss.
+
+    The same ``t`` and ``hit`` as ``cast_rays`` (directions normalised the same way), from a
+    preliminary intersection only: no surface interaction, normals or shape lookup, which is
+    all a depth map needs.
+    """
+    o, d = _normalised_rays(origins, directions)
+    if len(d) == 0:
+        return np.zeros(0), np.zeros(0, bool)
+    if not is_jit_variant():
+        valid, t, _, _ = _cast_scalar(scene, o, d)
+        return np.where(valid, t, np.inf), valid
+    ray = mi.Ray3f(mi.Point3f(*(mi.Float(c) for c in o.T)), mi.Vector3f(*(mi.Float(c) for c in d.T)))
+    pi = scene.ray_intersect_preliminary(ray)
+    valid = np.asarray(pi.is_valid(), bool).reshape(-1)
+    t = np.asarray(pi.t, np.float64).reshape(-1)
+    return np.where(valid, t, np.inf), valid
+
+
+def _normalised_rays(origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     o = np.asarray(origins, np.float64).reshape(-1, 3)
     d = np.asarray(directions, np.float64).reshape(-1, 3)
     o = np.broadcast_to(o, d.shape) if len(o) == 1 else o
     if o.shape != d.shape:
         raise ValueError(f"{len(o)} origins for {len(d)} directions")
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    return o, d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def cast_rays(scene: mi.Scene, origins: np.ndarray, directions: np.ndarray) -> RayHits:
+    """First hit of each ray ``origins[i] + t * directions[i]`` (directions are normalised here)."""
+    o, d = _normalised_rays(origins, directions)
     if len(d) == 0:
         return RayHits(np.zeros(0), np.zeros(0, bool), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)))
     valid, t, n, index = (_cast_jit if is_jit_variant() else _cast_scalar)(scene, o, d)

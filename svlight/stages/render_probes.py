@@ -66,13 +66,15 @@ def run(ctx: UnitContext) -> list[dict[str, Any]]:
         if not np.all(np.isfinite(arr)):
             raise FloatingPointError(f"NaN/Inf in probe {name} cubemap of image {ctx.unit_id}")
     ctx.write_arrays({"light": light, "depth": depth})
+    integrator = resolve_integrator(cfg.integrator, inputs.record, inputs.lighting)  # once: it walks every shape
     rows = []
     for i, (pid, _) in enumerate(ctx.params["probes"]):
         spp, err_l2, err_l5, converged, heavy_tail = stats[i]
         rows.append({
             "item_id": pid, "probe_id": pid, "image_id": ctx.unit_id, "index": i, "face_size": cfg.face_size,
             "spp": spp, "sampling": cfg.sampling, "sh_error_l2": err_l2, "sh_error_l5": err_l5,
-            "converged": converged, "heavy_tail": heavy_tail, "integrator": resolve_integrator(cfg.integrator, inputs.record, inputs.lighting), "mean_intensity": mean_intensity(light[i]),
+            "converged": converged, "heavy_tail": heavy_tail, "integrator": integrator,
+            "mean_intensity": mean_intensity(light[i]),
             "depth_min": float(depth[i].min()), "far_fraction": float(np.mean(depth[i] >= cfg.far_m)),
             "render_s": seconds,
         })
