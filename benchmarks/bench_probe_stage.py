@@ -4,8 +4,9 @@ in one run, stage and bare interleaved (their order alternates per repeat).
 
     python benchmarks/bench_probe_stage.py [--spp 1024] [--face 64] [--repeats 3] [--breakdown] [--profile]
 
-Prints the median seconds per image of both and the pipeline overhead (target ≤ 5% at paper
-size, 1,024 spp and 64² faces). ``--breakdown`` adds the median seconds of each phase of the
+Prints the median wall and process-CPU seconds per image of both and the pipeline overhead of
+each (target ≤ 5% at paper size, 1,024 spp and 64² faces); on a shared machine the CPU figure is
+the steadier one (other processes' load stretches wall time, not this process's CPU time). ``--breakdown`` adds the median seconds of each phase of the
 stage (read inputs, build scene, depth pass, radiance render, bookkeeping, array writes,
 manifest commit); ``--profile`` prints cProfile's top entries of the last stage run.
 """
@@ -16,6 +17,7 @@ import argparse
 import contextlib
 import cProfile
 import io
+import os
 import pstats
 import statistics
 import tempfile
@@ -63,7 +65,7 @@ def _config(spp: int, face: int):
     })
 
 
-def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
+def bare_seconds(ctx: UnitContext, spp: int, face: int) -> tuple[float, float]:
     """mi.render of every probe sensor of one image, scene built once (not timed), like the stage."""
     inputs = load_scene_inputs(ctx, {"ingest": ctx.input("ingest"), "lights": ctx.input("lights")})
     frame = pose_frame(ctx.read_attrs("render_camera", ctx.params["pose_key"])["pose"])
@@ -72,12 +74,12 @@ def bare_seconds(ctx: UnitContext, spp: int, face: int) -> float:
     lighting = inputs.lighting.with_portals(ctx.config.probes.portals)
     name = resolve_integrator(ctx.config.probes.integrator, inputs.record, lighting)
     scene = build_scene(inputs.record, lighting, integrator_dict(name, ctx.config.probes.max_depth), sensors)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for i in range(len(sensors)):
         img = mi.render(scene, sensor=i, spp=spp, seed=i)
         dr.eval(img)
         np.asarray(img)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 @contextlib.contextmanager
@@ -106,13 +108,13 @@ def timed_phases(totals: dict[str, float]) -> Iterator[None]:
 
 
 def stage_seconds(ctx: UnitContext, spec: Any, root: str, phases: dict[str, float] | None = None,
-                  profile: cProfile.Profile | None = None) -> float:
+                  profile: cProfile.Profile | None = None) -> tuple[float, float]:
     """One render_probes unit as the engine runs it: renderer started, run, arrays and part file committed."""
     totals: dict[str, float] = defaultdict(float)
     with timed_phases(totals) if phases is not None else contextlib.nullcontext():
         if profile is not None:
             profile.enable()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ctx.start_renderer()  # what the engine does before a rendering stage's run
         rows = render_probes.run(ctx)
         t_run = time.perf_counter()
@@ -120,7 +122,7 @@ def stage_seconds(ctx: UnitContext, spec: Any, root: str, phases: dict[str, floa
         write_part(ctx.store, "render_probes", ctx.key, rows_to_table(
             render_probes.STAGE, task, rows, array_path=ctx.array_path, checksums=ctx.checksums,
             duration_s=0.0))
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         if profile is not None:
             profile.disable()
     if phases is not None:
@@ -128,7 +130,7 @@ def stage_seconds(ctx: UnitContext, spec: Any, root: str, phases: dict[str, floa
             phases[label] = s
         phases["manifest commit"] = t1 - t_run
         phases["bookkeeping (rest)"] = (t_run - t0) - sum(totals.values())
-    return t1 - t0
+    return t1 - t0, c1 - c0
 
 
 def main() -> None:
@@ -139,6 +141,7 @@ def main() -> None:
     ap.add_argument("--breakdown", action="store_true", help="median seconds of each phase of the stage")
     ap.add_argument("--profile", action="store_true", help="cProfile top entries of the last stage run")
     args = ap.parse_args()
+    load_start = os.getloadavg()[0]
     cfg = _config(args.spp, args.face)
     with tempfile.TemporaryDirectory() as tmp:
         run_build(cfg, tmp, BuildOptions(cluster="sync", until="probe_sampling"))
@@ -159,19 +162,26 @@ def main() -> None:
                     step()
                 for label, s in (phases or {}).items():
                     phase_s[label].append(s)
+                (sw, sc), (bw, bc) = stage_s[-1], bare_s[-1]
+                print(f"repeat {rep}: stage {sw:.2f} s wall {sc:.2f} s CPU, bare {bw:.2f} s wall {bc:.2f} s CPU: "
+                      f"{100 * (sw / bw - 1):+.1f}% wall, {100 * (sc / bc - 1):+.1f}% CPU, "
+                      f"load {os.getloadavg()[0]:.1f}", flush=True)
         n_probes = len(next(iter(specs.values())).params["probes"])
         samples = n_probes * 6 * args.face**2 * args.spp
-        st, ba = statistics.median(stage_s), statistics.median(bare_s)
         print(f"render_probes stage vs bare mi.render: {n_probes} probes of 6x{args.face}x{args.face} at {args.spp} spp"
               f" per image, {len(specs)} image(s) x {args.repeats} repeats, interleaved")
-        print(f"{'':8}{'median s/image':>16}{'M samples/s':>14}")
-        print(f"{'stage':8}{st:16.2f}{samples / st / 1e6:14.3f}")
-        print(f"{'bare':8}{ba:16.2f}{samples / ba / 1e6:14.3f}")
-        ratios = [s / b for s, b in zip(stage_s, bare_s)]
-        print(f"pipeline overhead: {100 * (st / ba - 1):+.1f}% of medians, per-repeat ratios "
-              f"{' '.join(f'{100 * (r - 1):+.1f}%' for r in ratios)} (target <= 5% at 1024 spp, 64²)")
+        print(f"{'':8}{'wall s/image':>14}{'CPU s/image':>14}{'M samples/s':>14}  (medians)")
+        med = {name: [statistics.median(t[k] for t in runs) for k in (0, 1)]
+               for name, runs in (("stage", stage_s), ("bare", bare_s))}
+        for name, (wall, cpu) in med.items():
+            print(f"{name:8}{wall:14.2f}{cpu:14.2f}{samples / wall / 1e6:14.3f}")
+        for k, what in ((0, "wall"), (1, "CPU")):
+            ratios = " ".join(f"{100 * (s[k] / b[k] - 1):+.1f}%" for s, b in zip(stage_s, bare_s))
+            print(f"pipeline overhead, {what}: {100 * (med['stage'][k] / med['bare'][k] - 1):+.1f}% of medians "
+                  f"(per repeat {ratios}; target <= 5% at 1024 spp, 64²)")
+        print(f"load average {load_start:.1f} at the start, {os.getloadavg()[0]:.1f} at the end ({os.cpu_count()} CPUs)")
         if args.breakdown:
-            print(f"stage phases (median s/image; bare render {ba:.3f} s):")
+            print(f"stage phases (median wall s/image; bare render {med['bare'][0]:.3f} s):")
             for label, values in phase_s.items():
                 print(f"  {label:20}{statistics.median(values):10.3f}")
         if profile is not None:
