@@ -118,3 +118,19 @@ def test_shapes_with_equal_materials_share_one_bsdf_and_render_as_with_their_own
     private = render_camera(rec, pose, width=16, height=12, spp=8, aov_spp=1, lighting=SKY, seed=3)["rgb"]
     assert shared.max() > 0
     np.testing.assert_array_equal(shared, private)
+
+
+def test_bsdf_cache_keys_plain_values_by_value_and_objects_by_identity() -> None:
+    from svlight.mitsuba.scene_builder import BsdfCache
+
+    def diffuse(reflectance):
+        return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": reflectance}}
+
+    cache = BsdfCache()
+    grey = cache.get(diffuse({"type": "rgb", "value": [0.5, 0.5, 0.5]}))
+    assert cache.get(diffuse({"type": "rgb", "value": [0.5, 0.5, 0.5]})) is grey  # a new, equal dict
+    assert cache.get(diffuse({"type": "rgb", "value": [0.5, 0.5, 0.51]})) is not grey
+    assert cache.get({"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.5, 0.5, 0.5]}}) is not grey
+    tex_a, tex_b = (mi.load_dict({"type": "checkerboard"}) for _ in range(2))  # equal content, two objects
+    with_a = cache.get(diffuse(tex_a))
+    assert cache.get(diffuse(tex_a)) is with_a and cache.get(diffuse(tex_b)) is not with_a

@@ -86,17 +86,18 @@ class BsdfCache:
     A BSDF is a pure function of its parameters, so shapes with equal descriptions can share
     one instance (as references in a Mitsuba XML file do). Objects inside a description
     (built textures, transforms) are keyed by identity: the ``TextureCache`` of the same build
-    hands out one object per texture, and keeps it alive for the build.
+    hands out one object per texture. Each cached description is kept, so no object it holds
+    is freed and its identity reused by another while the cache lives.
     """
 
     def __init__(self) -> None:
-        self._built: dict[Any, Any] = {}
+        self._built: dict[Any, tuple[Any, dict[str, Any]]] = {}
 
     def get(self, description: dict[str, Any]) -> Any:
         key = _frozen(description)
         if key not in self._built:
-            self._built[key] = mi.load_dict(description)
-        return self._built[key]
+            self._built[key] = (mi.load_dict(description), description)
+        return self._built[key][0]
 
 
 def _frozen(value: Any) -> Any:
