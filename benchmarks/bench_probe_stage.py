@@ -9,6 +9,11 @@ each (target ≤ 5% at paper size, 1,024 spp and 64² faces); on a shared machin
 the steadier one (other processes' load stretches wall time, not this process's CPU time). ``--breakdown`` adds the median seconds of each phase of the
 stage (read inputs, build scene, depth pass, radiance render, bookkeeping, array writes,
 manifest commit); ``--profile`` prints cProfile's top entries of the last stage run.
+
+Measured 2026-12-20 on the shared 2-core machine (load 4–10), figures in docs/render_calibration.md
+("Rendering cost"): paper size, 3 repeats, +11.5% wall (per repeat +11.5, −6.1, +15.0: load swings)
+and −6.2% CPU; 128 spp, 6×32², 4 repeats, +1.5% wall, −2.8% CPU. The stage's own phases add
+~0.55 s per unit (scene build ~0.4 s of it), 0.1% of a paper-size unit.
 """
 
 from __future__ import annotations
