@@ -12,7 +12,8 @@ two-sided area emitter). Windows are not built at all: they are open portals ont
 environment.
 
 BSDFs are built once per scene and distinct description (``BsdfCache``): shapes that share a
-material share one Mitsuba BSDF (loading a BSDF plugin costs ~5 ms, most of a scene build).
+material share one Mitsuba BSDF (BSDF plugin loads are most of a scene build: a rough plastic
+precomputes its Fresnel tables, ~37 ms on the 2-core machine).
 Textures are built once per scene as ``bitmap`` textures: uint8 sRGB data stays uint8
 with sRGB decoding at lookup (as Mitsuba stores 8-bit image files), float data is linear.
 Record UVs have v up (OBJ); Mitsuba's buffers have v down (row 0 at v = 0), so v is
