@@ -24,6 +24,23 @@ more when one round's firefly dominates).
     python benchmarks/bench_convergence.py [--scenes boxes,homes,xml] [--face 8] [--spps 32,128,512]
 
 Small by default (8² faces, 1 probe per scene, 80x60 camera) so that it runs in minutes on 2 cores.
+
+``--many``: the issue's must-hold on every probe of ``--houses`` homes houses, each rendered with its panes
+and without them (same lights, views, probes; ``volpath`` both), and the probe spp the label-noise budget
+needs. Per probe and scene, ``--ref-rounds`` (``--open-rounds`` without panes) independent rounds of
+``--round-spp``: the even and the odd rounds are two independent references, checked against each other
+(their distance vs what their variance predicts); the reference is the mean of all, its own error the floor.
+Per probe it prints the floor-corrected l <= 5 error at each ``--spps`` (median of ``--seeds`` renders), the
+slope, the ratio with / without panes at the last spp, the sky share (1 - DC luminance with the sky removed /
+with it: "sun-lit" when >= ``--sky-min``) and, for each 64²-equivalent spp of ``--budget-spps`` (a 64² probe
+of s spp has the SH noise of a face² probe of s * (64 / face)² spp), the error of blocks of rounds against
+the rest of the rounds (the reference multiple is printed; >= 16x is "converged"). The summary gives the
+share of sun-lit probes passing each must-hold and of all probes within the budget, measured and, for
+``--predict-spps``, scaled by 1/sqrt(spp) from the largest spp measured against a >= 16x reference.
+``--jsonl`` appends per-probe records; ``--summarise a.jsonl,b.jsonl`` prints the summary of runs so saved.
+
+    python benchmarks/bench_convergence.py --many --seed 0 --houses 1 --probes 4 --ref-rounds 34 \
+        --spps 64,128,256,512,1024 --budget-spps 16,32,64 --jsonl probes.jsonl
 """
 
 from __future__ import annotations
@@ -211,6 +228,198 @@ def camera_rows(house: House, removed: list[int], args, integrators: list[str]) 
     return rows
 
 
+# --many: the issue's must-hold on many probes of homes houses, and the probe spp default by the budget.
+SLOPE_RANGE = (-0.6, -0.4)  # "falls ~ 1/sqrt(spp)": the must-hold's slope window, 64 to 1,024 spp
+PANES_RATIO = 1.5  # with panes within 1.5x of the same house without panes at 1,024 spp
+BUDGET_L5 = 0.01  # the label-noise budget at 64^2 faces (bench_dataset_cost.BUDGET_L5, docs/render_calibration.md)
+
+
+def _sky_share(scene_dark: mi.Scene, i: int, integ: mi.Integrator, spp: int, dc_lit: np.ndarray) -> float:
+    """Share of the probe's DC luminance that comes from the sky: 1 - DC(sky removed) / DC(with sky)."""
+    dark = probe_coeffs(scene_dark, i, integ, spp, 4242 + i)[0]
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    return float(1.0 - float(dark @ lum) / float(dc_lit @ lum))
+
+
+def _rounds(scene: mi.Scene, i: int, integ: mi.Integrator, n: int, round_spp: int, seed: int) -> np.ndarray:
+    """``n`` independent rounds' SH coefficients ``[n, 36, 3]`` (float64)."""
+    return np.asarray([probe_coeffs(scene, i, integ, round_spp, round_seed(seed, r)) for r in range(n)], np.float64)
+
+
+def _mean_and_floor(cs: np.ndarray) -> tuple[np.ndarray, float]:
+    """(mean of the rounds, its own RMS l<=5 relative error from the rounds' variance)."""
+    mean = cs.mean(axis=0)
+    return mean, float(np.sqrt(cs[:, :36].var(axis=0, ddof=1).sum() / len(cs)) / np.linalg.norm(mean[:36]))
+
+
+def checked_reference(cs: np.ndarray) -> dict:
+    """Two independent references (even / odd rounds), their distance against their own predicted noise, the mean.
+
+    ``gap`` = |A - B| / |ref|; ``predicted`` = what the rounds' variance says that distance should be
+    (the RMS of A - B); ``ok`` when gap <= 3 predicted. ``floor`` = the mean reference's own RMS error.
+    """
+    a, err_a = _mean_and_floor(cs[0::2])
+    b, err_b = _mean_and_floor(cs[1::2])
+    ref, floor = _mean_and_floor(cs)
+    gap = float(np.linalg.norm(a[:36] - b[:36]) / np.linalg.norm(ref[:36]))
+    predicted = float(np.hypot(err_a, err_b))
+    return {"ref": ref, "floor": floor, "gap": gap, "predicted": predicted, "ok": gap <= 3.0 * predicted}
+
+
+def sweep_errors(scene, i, integ, spps, seeds, ref, floor, seed0) -> tuple[list[float], list[float]]:
+    """(raw, floor-corrected) median l<=5 error over ``seeds`` renders at each spp (seeds apart from the rounds')."""
+    raw = [med(sh_error(probe_coeffs(scene, i, integ, spp, seed0 + 97 * s + spp), ref, 5) for s in range(seeds))
+           for spp in spps]
+    return raw, floor_corrected(raw, floor)
+
+
+def budget_errors(cs: np.ndarray, eq_spps: list[int], face: int, round_spp: int, blocks: int) -> dict:
+    """Per 64^2-equivalent spp: l<=5 error of the mean of m rounds against the mean of all the other rounds.
+
+    A 64^2 probe of s spp has the SH noise of a face^2 probe of s * (64 / face)^2 spp (the same samples over
+    the sphere), i.e. m = that / round_spp rounds. The median over ``blocks`` disjoint blocks of m rounds is
+    taken, each against the rest (disjoint samples: an independent reference ``ref_x`` times the tested
+    samples); floor-corrected by the rest's own error.
+    """
+    out = {}
+    for eq in eq_spps:
+        m = eq * (64 // face) ** 2 // round_spp
+        if m < 1 or (blocks + 1) * m > len(cs):
+            continue
+        raw, corr = [], []
+        for k in range(blocks):
+            test = cs[k * m:(k + 1) * m].mean(axis=0)
+            rest, floor = _mean_and_floor(np.concatenate([cs[: k * m], cs[(k + 1) * m:]]))
+            e = sh_error(test, rest, 5)
+            raw.append(e)
+            corr.append(floor_corrected([e], floor)[0])
+        out[eq] = {"raw": med(raw), "corr": med(corr), "ref_x": (len(cs) - m) / m, "face_spp": m * round_spp}
+    return out
+
+
+def many_probe_rows(house: House, args) -> list[dict]:
+    """Every probe of one homes house, with its panes (volpath) and without them: the must-hold and the budget."""
+    spps = [int(s) for s in args.spps.split(",")]
+    eq_spps = [int(s) for s in args.budget_spps.split(",")]
+    sensors = [cubemap_sensor(p, f, args.face, 32, 0) for p, f in house.probes[: args.probes]]
+    panes = sorted({shape_index_from_id(sid) for sid in shadow_passing_shapes(build_scene(house.record))})
+    lit = house.lighting
+    scenes = {"panes": build_scene(house.record, lit, sensors=sensors),
+              "open": build_scene(house.record, replace(lit, removed_shapes=frozenset(panes)), sensors=sensors)}
+    dark = build_scene(house.record, replace(lit, environment=None), sensors=sensors)
+    vol = mi.load_dict(integrator_dict("volpath"))
+    rows = []
+    for i in range(len(sensors)):
+        row = {"house": house.record.house_id, "probe": i, "panes": len(panes), "spps": spps}
+        cpu0 = time.process_time()
+        for name, n_rounds in (("panes", args.ref_rounds), ("open", args.open_rounds)):
+            t0 = time.time()
+            cs = _rounds(scenes[name], i, vol, n_rounds, args.round_spp, 10_000 * (name == "open") + 1000 * i + 7)
+            chk = checked_reference(cs)
+            t1 = time.time()
+            raw, corr = sweep_errors(scenes[name], i, vol, spps, args.seeds, chk["ref"], chk["floor"], 500 + i)
+            print(f"    ({house.record.house_id} probe {i} {name}: references {t1 - t0:.0f} s, sweep "
+                  f"{time.time() - t1:.0f} s wall)", file=sys.stderr, flush=True)
+            row[name] = {"ref_spp": n_rounds * args.round_spp, "gap": chk["gap"], "predicted": chk["predicted"],
+                         "ref_ok": bool(chk["ok"]), "floor": chk["floor"], "raw": raw, "corr": corr,
+                         "slope": loglog_slope(spps, corr)}
+            if name == "panes":
+                row["sky_share"] = _sky_share(dark, i, vol, args.round_spp, chk["ref"][0])
+                row["budget"] = {str(k): v for k, v in
+                                 budget_errors(cs, eq_spps, args.face, args.round_spp, args.seeds).items()}
+        row["ratio"] = row["panes"]["corr"][-1] / row["open"]["corr"][-1]
+        row["cpu_s"] = time.process_time() - cpu0
+        rows.append(row)
+    return rows
+
+
+def print_many_row(r: dict) -> None:
+    s = r["spps"]
+    for name in ("panes", "open"):
+        p = r[name]
+        errs = " ".join(f"{a}:{e:.4f}" for a, e in zip(s, p["corr"]))
+        print(f"  {r['house']} probe {r['probe']} {name:5s} l<=5 (floor-corrected) {errs}; slope {p['slope']:+.2f}; "
+              f"refs {p['ref_spp']} spp: {p['gap']:.4f} apart vs predicted {p['predicted']:.4f} "
+              f"({'ref ok' if p['ref_ok'] else 'REFS DISAGREE'}), floor {p['floor']:.4f}", flush=True)
+    b = " ".join(f"{k}:{v['corr']:.4f}(ref {v['ref_x']:.0f}x)" for k, v in r["budget"].items())
+    print(f"  {r['house']} probe {r['probe']} sky share {r['sky_share']:.2f}; ratio panes/open at {s[-1]} spp "
+          f"{r['ratio']:.2f}; budget l<=5 at 64^2-equivalent spp {b}; {r['cpu_s']:.0f} s CPU", flush=True)
+
+
+def summarise_many(rows: list[dict], sky_min: float, face: int, predict: tuple[int, ...] = ()) -> None:
+    """The share of sun-lit probes passing each must-hold, and of probes within the budget per spp."""
+    lit = [r for r in rows if r["sky_share"] >= sky_min]
+    s = rows[0]["spps"] if rows else []
+    eq = (64 / face) ** 2
+    print(f"\n{len(rows)} probes, {len(lit)} sun-lit (sky share of DC luminance >= {sky_min:.2f}); {face}^2 faces, "
+          f"so {s[0] if s else '?'}-{s[-1] if s else '?'} spp here = {s[0] / eq if s else 0:g}-{s[-1] / eq if s else 0:g} "
+          f"spp at 64^2 (same samples over the sphere)")
+    if not lit:
+        return
+    ratio_ok = [r["ratio"] <= PANES_RATIO for r in lit]
+    slope_ok = [SLOPE_RANGE[0] <= r["panes"]["slope"] <= SLOPE_RANGE[1] for r in lit]
+    open_ok = [SLOPE_RANGE[0] <= r["open"]["slope"] <= SLOPE_RANGE[1] for r in lit]
+    both = [a and b for a, b in zip(ratio_ok, slope_ok)]
+    refs = [r["panes"]["ref_ok"] and r["open"]["ref_ok"] for r in lit]
+    n = len(lit)
+    print(f"  panes/open l<=5 ratio at {s[-1]} spp <= {PANES_RATIO}: {sum(ratio_ok)}/{n} ({np.mean(ratio_ok):.0%}); "
+          f"median {med(r['ratio'] for r in lit):.2f}, max {max(r['ratio'] for r in lit):.2f}")
+    print(f"  slope with panes in [{SLOPE_RANGE[0]}, {SLOPE_RANGE[1]}]: {sum(slope_ok)}/{n} ({np.mean(slope_ok):.0%}); "
+          f"median {med(r['panes']['slope'] for r in lit):+.2f}, range {min(r['panes']['slope'] for r in lit):+.2f} "
+          f"... {max(r['panes']['slope'] for r in lit):+.2f} (without panes: {sum(open_ok)}/{n}, median "
+          f"{med(r['open']['slope'] for r in lit):+.2f})")
+    print(f"  both must-holds: {sum(both)}/{n} ({np.mean(both):.0%}); references agreeing (both scenes): "
+          f"{sum(refs)}/{n}")
+    print(f"  budget (l<=5 <= {BUDGET_L5:.0%} at 64^2), all {len(rows)} probes, floor-corrected (raw):")
+    for k in rows[0]["budget"]:
+        corr = [r["budget"][k]["corr"] for r in rows]
+        raw = [r["budget"][k]["raw"] for r in rows]
+        within, within_raw = [e <= BUDGET_L5 for e in corr], [e <= BUDGET_L5 for e in raw]
+        ref_x = min(r["budget"][k]["ref_x"] for r in rows)
+        print(f"    {int(k):5d} spp at 64^2 ({rows[0]['budget'][k]['face_spp']} at {face}^2, reference >= {ref_x:.0f}x the "
+              f"tested samples): within {sum(within)}/{len(rows)} ({np.mean(within):.0%}) ({sum(within_raw)}/{len(rows)} "
+              f"raw); median {med(corr):.4f}, 95th percentile {np.percentile(corr, 95):.4f}")
+    # Beyond what the references allow measuring: the largest spp measured against a reference >= 16x its
+    # samples, scaled by 1/sqrt(spp) (the slope the must-hold checks on the same probes).
+    base = max((k for k in rows[0]["budget"] if all(r["budget"][k]["ref_x"] >= 16 for r in rows)), key=int, default=None)
+    if base is None:
+        return
+    need = [int(base) * (r["budget"][base]["corr"] / BUDGET_L5) ** 2 for r in rows]
+    # The same with each probe's own measured slope (shallower than -0.5 where a tail is left: more spp).
+    own = [int(base) * (r["budget"][base]["corr"] / BUDGET_L5) ** (-1.0 / min(r["panes"]["slope"], -0.1)) for r in rows]
+    for label, n_spp in (("x sqrt(base / spp)", need), ("x (spp / base)^slope, each probe's slope", own)):
+        print(f"  spp each probe needs for the budget at 64^2, from its error at {base} spp {label}: median "
+              f"{med(n_spp):.0f}, 95th percentile {np.percentile(n_spp, 95):.0f}, max {max(n_spp):.0f}")
+    for c in predict:
+        ok, ok_own = [n <= c for n in need], [n <= c for n in own]
+        print(f"    {c:5d} spp at 64^2 (extrapolated): within {sum(ok)}/{len(rows)} ({np.mean(ok):.0%}); with each "
+              f"probe's slope {sum(ok_own)}/{len(rows)} ({np.mean(ok_own):.0%})")
+
+
+def many(args) -> None:
+    import json
+
+    rows = []
+    predict = tuple(int(x) for x in args.predict_spps.split(",") if x)
+    if args.summarise:
+        rows = [json.loads(line) for path in args.summarise.split(",") for line in Path(path).read_text().splitlines()
+                if line.strip()]
+        rows = list({(r["house"], r["probe"]): r for r in rows}.values())  # a house run twice counts once
+        return summarise_many(rows, args.sky_min, rows[0]["face"] if rows else args.face, predict)
+    print(f"homes houses {args.seed}..: {args.probes} probes each, {args.face}^2 faces, volpath; panes references "
+          f"{args.ref_rounds} x {args.round_spp} spp, without panes {args.open_rounds} x {args.round_spp}; "
+          f"spp {args.spps}, {args.seeds} seeds", flush=True)
+    for house in houses_from(args.seed, args.houses, style="homes"):
+        for r in many_probe_rows(house, args):
+            r["face"] = args.face
+            print_many_row(r)
+            rows.append(r)
+            if args.jsonl:
+                with open(args.jsonl, "a") as f:
+                    f.write(json.dumps(r) + "\n")
+    summarise_many(rows, args.sky_min, args.face, predict)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="boxes,homes,xml", help=f"comma-separated, of {', '.join(SCENES)}")
@@ -226,8 +435,24 @@ def main() -> None:
     ap.add_argument("--camera-spps", default="8,32,128")
     ap.add_argument("--camera-ref-spp", type=int, default=1024)
     ap.add_argument("--no-camera", action="store_true")
+    ap.add_argument("--many", action="store_true",
+                    help="homes houses with and without panes, every probe: the must-hold shares and the budget spp")
+    ap.add_argument("--houses", type=int, default=1, help="--many: homes houses from --seed")
+    ap.add_argument("--round-spp", type=int, default=1024, help="--many: spp per reference round")
+    ap.add_argument("--ref-rounds", type=int, default=68, help="--many: rounds of the reference with panes")
+    ap.add_argument("--open-rounds", type=int, default=16, help="--many: rounds of the reference without panes")
+    ap.add_argument("--budget-spps", default="16,32,64", help="--many: 64^2-equivalent spp tested against the budget")
+    ap.add_argument("--sky-min", type=float, default=0.25, help="--many: sun-lit = sky share of DC luminance >= this")
+    ap.add_argument("--predict-spps", default="64,128,256,512",
+                    help="--many: 64^2-equivalent spp judged against the budget by 1/sqrt(spp) from the largest measured")
+    ap.add_argument("--jsonl", default="", help="--many: append per-probe records here")
+    ap.add_argument("--summarise", default="", help="--many: summarise these comma-separated jsonl files, no render")
     args = ap.parse_args()
+    if args.many and args.summarise:
+        return many(args)
     activate(choose_variant())
+    if args.many:
+        return many(args)
     integrators = args.integrators.split(",")
     t0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:
