@@ -50,6 +50,7 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 
@@ -297,8 +298,11 @@ def budget_errors(cs: np.ndarray, eq_spps: list[int], face: int, round_spp: int,
     return out
 
 
-def many_probe_rows(house: House, args) -> list[dict]:
-    """Every probe of one homes house, with its panes (volpath) and without them: the must-hold and the budget."""
+def many_probe_rows(house: House, args) -> Iterator[dict]:
+    """Every probe of one homes house, with its panes (volpath) and without them: the must-hold and the budget.
+
+    Yields one record per probe as it is measured (a long run that is stopped keeps the probes it finished).
+    """
     spps = [int(s) for s in args.spps.split(",")]
     eq_spps = [int(s) for s in args.budget_spps.split(",")]
     sensors = [cubemap_sensor(p, f, args.face, 32, 0) for p, f in house.probes[: args.probes]]
@@ -308,7 +312,6 @@ def many_probe_rows(house: House, args) -> list[dict]:
               "open": build_scene(house.record, replace(lit, removed_shapes=frozenset(panes)), sensors=sensors)}
     dark = build_scene(house.record, replace(lit, environment=None), sensors=sensors)
     vol = mi.load_dict(integrator_dict("volpath"))
-    rows = []
     for i in range(len(sensors)):
         row = {"house": house.record.house_id, "probe": i, "panes": len(panes), "spps": spps}
         cpu0 = time.process_time()
@@ -329,8 +332,7 @@ def many_probe_rows(house: House, args) -> list[dict]:
                                  budget_errors(cs, eq_spps, args.face, args.round_spp, args.seeds).items()}
         row["ratio"] = row["panes"]["corr"][-1] / row["open"]["corr"][-1]
         row["cpu_s"] = time.process_time() - cpu0
-        rows.append(row)
-    return rows
+        yield row
 
 
 def print_many_row(r: dict) -> None:
@@ -354,8 +356,14 @@ def summarise_many(rows: list[dict], sky_min: float, face: int, predict: tuple[i
     print(f"\n{len(rows)} probes, {len(lit)} sun-lit (sky share of DC luminance >= {sky_min:.2f}); {face}^2 faces, "
           f"so {s[0] if s else '?'}-{s[-1] if s else '?'} spp here = {s[0] / eq if s else 0:g}-{s[-1] / eq if s else 0:g} "
           f"spp at 64^2 (same samples over the sphere)")
-    if not lit:
-        return
+    for label, group in (("sun-lit", lit), ("all", rows)):
+        if group:
+            print(f"  {label} probes:")
+            _must_hold_shares(group, s)
+    budget_shares(rows, face, predict)
+
+
+def _must_hold_shares(lit: list[dict], s: list[int]) -> None:
     ratio_ok = [r["ratio"] <= PANES_RATIO for r in lit]
     slope_ok = [SLOPE_RANGE[0] <= r["panes"]["slope"] <= SLOPE_RANGE[1] for r in lit]
     open_ok = [SLOPE_RANGE[0] <= r["open"]["slope"] <= SLOPE_RANGE[1] for r in lit]
@@ -370,6 +378,10 @@ def summarise_many(rows: list[dict], sky_min: float, face: int, predict: tuple[i
           f"{med(r['open']['slope'] for r in lit):+.2f})")
     print(f"  both must-holds: {sum(both)}/{n} ({np.mean(both):.0%}); references agreeing (both scenes): "
           f"{sum(refs)}/{n}")
+
+
+def budget_shares(rows: list[dict], face: int, predict: tuple[int, ...]) -> None:
+    """Share of probes within the budget per 64^2-equivalent spp: measured, then extrapolated."""
     print(f"  budget (l<=5 <= {BUDGET_L5:.0%} at 64^2), all {len(rows)} probes, floor-corrected (raw):")
     for k in rows[0]["budget"]:
         corr = [r["budget"][k]["corr"] for r in rows]
@@ -443,7 +455,7 @@ def main() -> None:
     ap.add_argument("--open-rounds", type=int, default=16, help="--many: rounds of the reference without panes")
     ap.add_argument("--budget-spps", default="16,32,64", help="--many: 64^2-equivalent spp tested against the budget")
     ap.add_argument("--sky-min", type=float, default=0.25, help="--many: sun-lit = sky share of DC luminance >= this")
-    ap.add_argument("--predict-spps", default="64,128,256,512",
+    ap.add_argument("--predict-spps", default="64,128,256,512,1024",
                     help="--many: 64^2-equivalent spp judged against the budget by 1/sqrt(spp) from the largest measured")
     ap.add_argument("--jsonl", default="", help="--many: append per-probe records here")
     ap.add_argument("--summarise", default="", help="--many: summarise these comma-separated jsonl files, no render")
