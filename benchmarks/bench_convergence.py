@@ -312,7 +312,7 @@ def many_probe_rows(house: House, args) -> Iterator[dict]:
               "open": build_scene(house.record, replace(lit, removed_shapes=frozenset(panes)), sensors=sensors)}
     dark = build_scene(house.record, replace(lit, environment=None), sensors=sensors)
     vol = mi.load_dict(integrator_dict("volpath"))
-    for i in range(len(sensors)):
+    for i in range(args.first_probe, len(sensors)):
         row = {"house": house.record.house_id, "probe": i, "panes": len(panes), "spps": spps}
         cpu0 = time.process_time()
         for name, n_rounds in (("panes", args.ref_rounds), ("open", args.open_rounds)):
@@ -450,6 +450,7 @@ def main() -> None:
     ap.add_argument("--many", action="store_true",
                     help="homes houses with and without panes, every probe: the must-hold shares and the budget spp")
     ap.add_argument("--houses", type=int, default=1, help="--many: homes houses from --seed")
+    ap.add_argument("--first-probe", type=int, default=0, help="--many: start at this probe of each house")
     ap.add_argument("--round-spp", type=int, default=1024, help="--many: spp per reference round")
     ap.add_argument("--ref-rounds", type=int, default=68, help="--many: rounds of the reference with panes")
     ap.add_argument("--open-rounds", type=int, default=16, help="--many: rounds of the reference without panes")
