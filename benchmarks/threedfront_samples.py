@@ -29,7 +29,6 @@ Both configs render at CPU sizes (``--full``: the default sizes).
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import sys
 from pathlib import Path
