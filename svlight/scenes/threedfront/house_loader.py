@@ -238,6 +238,8 @@ def _room_geometry(house: FrontHouse, room: FrontRoom) -> _RoomGeometry:
         label = mesh_label(mesh.type)
         if label in ("floor", "ceiling"):
             v = place_points(mesh.vertices, *_child_transform(c))
+            if label == "ceiling" and mesh.type in OVERLAY_TYPES:  # where _add_mesh lifts its flat faces to
+                v = v - np.array([0.0, OVERLAY_M, 0.0])
             (floors if label == "floor" else ceilings).append((v, mesh.faces))
     floor_y = min(float(v[:, 1].min()) for v, _ in floors) if floors else None
     return _RoomGeometry(Footprint.of_floors(floors), floor_y, ceilings)
