@@ -41,7 +41,7 @@ keeps the mesh's colour) and records the reason in ``meta["skipped"]``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -200,8 +200,11 @@ def load_front_house(path: str | Path, section: Any, house_id: str | None = None
         if uid not in placed:
             _add_mesh(b, mesh, None, -1, "house", _RoomGeometry(everywhere, None, []), everywhere)
     envelope = _envelope(b.shapes)
+    # Lamps go under the ceilings as built (overlays lifted off the file's planes), not as read.
+    built = {i: replace(g, ceiling=[(s.vertices, s.faces) for s in b.shapes if s.label == "ceiling" and s.room == i])
+             for i, g in geometry.items()}
     for room, child, f in furniture:
-        _add_furniture(b, future, f, child, room, geometry[room.index], envelope)
+        _add_furniture(b, future, f, child, room, built[room.index], envelope)
     rooms, types = _rooms(house.rooms, b.shapes)
     meta: dict[str, Any] = {
         "house_file": str(house.path), "future_path": str(future), "loader_version": LOADER_VERSION,
@@ -238,8 +241,6 @@ def _room_geometry(house: FrontHouse, room: FrontRoom) -> _RoomGeometry:
         label = mesh_label(mesh.type)
         if label in ("floor", "ceiling"):
             v = place_points(mesh.vertices, *_child_transform(c))
-            if label == "ceiling" and mesh.type in OVERLAY_TYPES:  # where _add_mesh lifts its flat faces to
-                v = v - np.array([0.0, OVERLAY_M, 0.0])
             (floors if label == "floor" else ceilings).append((v, mesh.faces))
     floor_y = min(float(v[:, 1].min()) for v, _ in floors) if floors else None
     return _RoomGeometry(Footprint.of_floors(floors), floor_y, ceilings)

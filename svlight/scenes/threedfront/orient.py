@@ -1,9 +1,9 @@
 """Face orientation of 3D-FRONT house meshes, derived from their geometry and what they are.
 
-The ``normal`` arrays of real house files are not normals (vectors of length 4-6 that disagree
-with the faces: no floor or ceiling face of the houses measured pointed the way its geometry
-does, and about half of the ``WallInner`` faces point backwards). So the loader gives house
-meshes no shading normals and fixes the triangles' winding instead:
+The ``normal`` arrays of real house files cannot be trusted (on the 12 published houses measured
+they disagree with the winding on half of the Ceiling and 9% of the WallInner faces, and some are
+5-9 long; in other houses no floor or ceiling normal pointed the way its geometry does). So the
+loader gives house meshes no shading normals and fixes the triangles' winding instead:
 
 - ``up`` (Floor): every flat face's normal points +Y; ``down`` (Ceiling): -Y; their upright faces
   (the steps of a coffered or dropped ceiling) face into the room as walls do;
@@ -100,10 +100,12 @@ def _edge(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def wall_sides(vertices: np.ndarray, faces: np.ndarray, footprint: Footprint) -> tuple[np.ndarray, np.ndarray]:
     """Per face: is the point in front of it over the floor, is the point behind it."""
     n, _ = face_normals(vertices, faces)
-    c = np.asarray(vertices, np.float64)[faces].mean(axis=1)
-    front = footprint.contains((c + PROBE_M * n)[:, [0, 2]])
-    back = footprint.contains((c - PROBE_M * n)[:, [0, 2]])
-    return front, back
+    return _sides(n, np.asarray(vertices, np.float64)[faces].mean(axis=1), footprint)
+
+
+def _sides(n: np.ndarray, c: np.ndarray, footprint: Footprint) -> tuple[np.ndarray, np.ndarray]:
+    """Per face of normal ``n`` and centre ``c``: the point ``PROBE_M`` in front of it over the floor, the one behind."""
+    return footprint.contains((c + PROBE_M * n)[:, [0, 2]]), footprint.contains((c - PROBE_M * n)[:, [0, 2]])
 
 
 def orient_faces(vertices: np.ndarray, faces: np.ndarray, rule: str, footprint: Footprint | None = None,
@@ -142,8 +144,7 @@ def _away_from_room(n: np.ndarray, c: np.ndarray, v: np.ndarray, footprint: Foot
     The side over the room's floor decides where exactly one side is; else the direction to the
     floor's centre (the box centre of the vertices without a floor)."""
     if footprint:
-        front = footprint.contains((c + PROBE_M * n)[:, [0, 2]])
-        back = footprint.contains((c - PROBE_M * n)[:, [0, 2]])
+        front, back = _sides(n, c, footprint)
         centre = footprint.centre
     else:
         front = back = np.zeros(len(n), bool)
