@@ -124,15 +124,28 @@ def test_rooms_are_furnished_with_many_categories_and_textured_materials() -> No
     assert {"diffuse", "plastic", "principled", "conductor", "thin_dielectric"} <= kinds
 
 
-def test_windows_have_frames_and_glass_outside_the_opening() -> None:
+def test_windows_have_frames_and_one_glass_sheet_per_light_with_nothing_opaque_outside_it() -> None:
     record = generate_house("h", 2)
-    for w in (s for s in record.shapes if s.is_window):
+    windows = [s for s in record.shapes if s.is_window]
+    assert windows
+    for w in windows:
         frame = next(s for s in record.shapes if s.name == f"{w.name}_frame")
         glass = next(s for s in record.shapes if s.name == f"{w.name}_glass")
         assert frame.label == glass.label == "other" and glass.material.kind == "thin_dielectric"
         lo, hi = w.vertices.min(0), w.vertices.max(0)
-        g_lo, g_hi = glass.vertices.min(0), glass.vertices.max(0)
-        axis = int(np.argmin(hi - lo))
-        assert abs(g_lo[axis] - lo[axis]) <= 0.03 and np.allclose(np.delete(g_lo, axis), np.delete(lo, axis), atol=1e-5)
+        axis = int(np.argmin(hi - lo))  # the wall normal
+        plane = float(lo[axis])
+        g = glass.vertices.reshape(-1, 3)
+        # One sheet (a thindielectric surface is a whole pane), 2 cm outside the wall plane; a
+        # closed slab would be two panes (double glazing).
+        assert np.ptp(g[:, axis]) == 0.0 and 0.0 < abs(g[0, axis] - plane) <= 0.03
+        assert len(glass.faces) in (2, 4)  # one light, or two beside a mullion
+        # The glass ends at the frame's bars: inside the opening, inset by the bar width.
+        others = [k for k in range(3) if k != axis]
+        assert np.all(g[:, others] >= lo[others] + 0.05 - 1e-5) and np.all(g[:, others] <= hi[others] - 0.05 + 1e-5)
+        # Nothing of the frame lies outside the glass plane: the pane would mirror the sun onto it.
+        outward = np.sign(g[0, axis] - plane)
+        depth = (frame.vertices.reshape(-1, 3)[:, axis] - g[0, axis]) * outward
+        assert depth.max() <= 1e-6
     assert not any(s.name.endswith("_glass") for s in
                    generate_house("h", 2, ProceduralParams(glass_panes=False)).shapes)

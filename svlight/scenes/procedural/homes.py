@@ -11,7 +11,8 @@ order, so a seed always gives the same house):
   leaf (hinged at one jamb, swung 90° into the owning room); exterior walls get windows
   (standard, tall or small) with ``window_probability``, at least one per house: the opening is
   the "window" patch (the renderer leaves it open to the outdoor panorama), framed by a painted
-  frame and sill, with a thin glass pane just outside the wall plane (``glass_panes``);
+  frame and sill, glazed (``glass_panes``) by one thin-glass sheet per light in the frame's
+  outer plane, just outside the wall plane, with nothing opaque outside the glass;
 - each room has a kind (living, bedroom, dining, study) and a program of furniture groups from
   ``svlight.scenes.procedural.furniture_library`` (a sofa with its coffee table, a bed with nightstands and
   table lamps, a dining table with chairs around it, a desk with its chair, shelves with books,
@@ -64,7 +65,11 @@ _DOOR_CLEARANCE = 1.05  # covers the open leaf (doors are at most 0.95 m wide)
 _WINDOW_CLEARANCE = 0.5
 _LIGHT_DROP = 0.01
 _FRAME = 0.05  # window frame bar width, m
-_GLASS_OUT = 0.02  # the pane sits this far outside the wall plane
+# The pane sits this far outside the wall plane, flush with the frame's outer face. Nothing
+# opaque may lie outside the pane near it: the pane's outer face mirrors the sun onto whatever
+# does (an outer frame reveal did), a caustic that only BSDF sampling finds, and such rare paths
+# of sun radiance made the sun-lit probes heavy-tailed (docs/render_calibration.md).
+_GLASS_OUT = 0.02
 _TOP = 100.0  # "full height" of a clearance zone
 
 
@@ -260,19 +265,50 @@ def _architecture(record, walls, heights, finishes, palette, params) -> list[dic
                 _add(record, f"{w}_frame", "other", _window_frame(origin, u, n, hole), palette["window_frame"],
                      wall.owner)
                 if params.glass_panes:
-                    glass = _wall_box(origin, u, n, a0, b0, a1, b1, -_GLASS_OUT - 0.004, -_GLASS_OUT)
+                    glass = merge_meshes(_wall_sheet(origin, u, n, *pane, -_GLASS_OUT) for pane in _panes(hole))
                     _add(record, f"{w}_glass", "other", glass, palette["glass"], wall.owner)
             openings.append(entry)
     return openings
 
 
+def _wall_sheet(origin, u, n, a0: float, b0: float, a1: float, b1: float, d: float) -> Mesh:
+    """The rectangle [a0, a1] x [b0, b1] of wall coordinates at depth ``d`` along n (two triangles)."""
+    v = np.array([0.0, 1.0, 0.0])
+    corners = [wall_point(origin, u, v, a, b) + d * n for a, b in ((a0, b0), (a1, b0), (a1, b1), (a0, b1))]
+    return rectangle(corners[0], corners[1] - corners[0], corners[3] - corners[0])
+
+
+def _mullion(hole: Rect2) -> tuple[float, float] | None:
+    """The mullion's span along the wall (windows wider than 1 m have one), else None."""
+    a0, _, a1, _ = hole
+    if a1 - a0 <= 1.0:
+        return None
+    m = 0.5 * (a0 + a1)
+    return m - _FRAME / 2, m + _FRAME / 2
+
+
+def _panes(hole: Rect2) -> list[Rect2]:
+    """The clear openings between the frame's bars (and its mullion): one glass sheet each.
+
+    A Mitsuba ``thindielectric`` surface is a whole pane (both interfaces), so each is one sheet,
+    not a closed slab (whose two faces would make double glazing), and it ends at the bars instead
+    of running through them (no interpenetrating surfaces for rays to leak between).
+    """
+    a0, b0, a1, b1 = hole
+    f = _FRAME
+    mullion = _mullion(hole)
+    if mullion is None:
+        return [(a0 + f, b0 + f, a1 - f, b1 - f)]
+    return [(a0 + f, b0 + f, mullion[0], b1 - f), (mullion[1], b0 + f, a1 - f, b1 - f)]
+
+
 def _window_frame(origin, u, n, hole: Rect2) -> Mesh:
     a0, b0, a1, b1 = hole
-    f, d0, d1 = _FRAME, -0.06, 0.03
+    f, d0, d1 = _FRAME, -_GLASS_OUT, 0.03  # the frame's outer face is the glass plane (see _GLASS_OUT)
     bars = [(a0, b0, a1, b0 + f), (a0, b1 - f, a1, b1), (a0, b0 + f, a0 + f, b1 - f), (a1 - f, b0 + f, a1, b1 - f)]
-    if a1 - a0 > 1.0:  # a mullion
-        m = 0.5 * (a0 + a1)
-        bars.append((m - f / 2, b0 + f, m + f / 2, b1 - f))
+    mullion = _mullion(hole)
+    if mullion is not None:
+        bars.append((mullion[0], b0 + f, mullion[1], b1 - f))
     meshes = [_wall_box(origin, u, n, *bar, d0, d1) for bar in bars]
     meshes.append(_wall_box(origin, u, n, a0 - 0.05, b0 - 0.03, a1 + 0.05, b0, 0.0, 0.15))  # the inside sill
     return merge_meshes(meshes)

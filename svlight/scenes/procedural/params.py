@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-GENERATOR_VERSION = 2  # bump when the same (params, seed) would give a different house
+GENERATOR_VERSION = 3  # bump when the same (params, seed) would give a different house
 
 
 @dataclass(frozen=True)
