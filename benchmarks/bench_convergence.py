@@ -39,6 +39,12 @@ share of sun-lit probes passing each must-hold and of all probes within the budg
 ``--predict-spps``, scaled by 1/sqrt(spp) from the largest spp measured against a >= 16x reference.
 ``--jsonl`` appends per-probe records; ``--summarise a.jsonl,b.jsonl`` prints the summary of runs so saved.
 
+``--camera-check``: per homes view of ``--houses`` houses from ``--seed``, the camera relative MSE of (a)
+512 spp raw and of each ``--camera-spps`` denoised by OIDN against two checked ``--camera-ref-spp``
+references, with the process CPU of each: which denoised spp matches the paper's setting.
+
+    python benchmarks/bench_convergence.py --camera-check --houses 3 --camera 160x120 --camera-spps 16,32,64,128
+
     python benchmarks/bench_convergence.py --many --seed 0 --houses 1 --probes 4 --ref-rounds 34 \
         --spps 64,128,256,512,1024 --budget-spps 16,32,64 --jsonl probes.jsonl
 """
@@ -227,6 +233,37 @@ def camera_rows(house: House, removed: list[int], args, integrators: list[str]) 
         rows.append({"integrator": name, "spps": spps, "mse": errs, "floor": floor,
                      "slope": loglog_slope(spps, corrected)})
     return rows
+
+
+def camera_check(args) -> None:
+    """--camera-check: per homes view, (a) 512 spp raw and OIDN-denoised spp against a checked reference.
+
+    Two independent ``--camera-ref-spp`` references (their distance is printed: it should be ~2x
+    their floor); the errors are relative MSE against their mean with the mean's own error (the
+    floor, a quarter of the distance) subtracted; CPU is the process's (Dr.Jit's and OIDN's threads).
+    """
+    from bench_dataset_cost import cpu  # noqa: PLC0415
+
+    from svlight.mitsuba.denoise import denoise  # noqa: PLC0415
+
+    w, h = (int(x) for x in args.camera.split("x"))
+    for house in houses_from(args.seed, args.houses, style="homes"):
+        kw = dict(width=w, height=h, lighting=house.lighting, aov_spp=1)
+        refs = [render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=s, **kw)["rgb"].astype(np.float64)
+                for s in (901, 902)]
+        ref = 0.5 * (refs[0] + refs[1])
+        apart = rel_mse(refs[0], refs[1])
+        floor = apart / 4.0
+        paper, cpu_a = cpu(lambda: render_camera(house.record, house.pose, spp=512, seed=5, **kw))
+        print(f"{house.record.house_id} {w}x{h}: references of {args.camera_ref_spp} spp {apart:.5f} apart (floor "
+              f"{floor:.5f}); (a) 512 raw {rel_mse(paper['rgb'], ref) - floor:.5f} ({cpu_a:.1f} s CPU)", flush=True)
+        for spp in (int(x) for x in args.camera_spps.split(",")):
+            def new(spp=spp):
+                out = render_camera(house.record, house.pose, spp=spp, seed=10 + spp, **kw)
+                return out["rgb"], denoise(out["rgb"], out["albedo"], out["normal"]).rgb
+            (raw, den), seconds = cpu(new)
+            print(f"    {spp:5d} spp denoised {rel_mse(den, ref) - floor:.5f} (raw {rel_mse(raw, ref) - floor:.5f}); "
+                  f"{seconds:.1f} s CPU", flush=True)
 
 
 # --many: the issue's must-hold on many probes of homes houses, and the probe spp default by the budget.
@@ -459,6 +496,8 @@ def main() -> None:
     ap.add_argument("--predict-spps", default="64,128,256,512,1024",
                     help="--many: 64^2-equivalent spp judged against the budget by 1/sqrt(spp) from the largest measured")
     ap.add_argument("--jsonl", default="", help="--many: append per-probe records here")
+    ap.add_argument("--camera-check", action="store_true",
+                    help="homes views from --seed (--houses): (a) 512 raw vs --camera-spps denoised, checked reference")
     ap.add_argument("--summarise", default="", help="--many: summarise these comma-separated jsonl files, no render")
     args = ap.parse_args()
     if args.many and args.summarise:
@@ -466,6 +505,8 @@ def main() -> None:
     activate(choose_variant())
     if args.many:
         return many(args)
+    if args.camera_check:
+        return camera_check(args)
     integrators = args.integrators.split(",")
     t0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:

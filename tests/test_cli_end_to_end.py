@@ -1,7 +1,8 @@
 """The new user's path through the CLI: build -> train -> resume -> evaluate -> predict, and status.
 
 A tiny procedural build (two one-room houses at smoke sizes, half of them val, so the split has a
-val house) stands in for the demo; every command runs in this process through typer's runner.
+val house; the light-dominated image rule relaxed so that a bright window does not leave one house
+without images, which would leave no val house) stands in for the demo; every command runs in this process through typer's runner.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ source = "procedural"
 n_houses = 2
 [scenes.procedural]
 max_rooms = 1
+[probe_sampling]
+max_bright_fraction = 0.2
 [split]
 val_fraction = 0.5
 [train]
