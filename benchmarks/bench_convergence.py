@@ -39,14 +39,14 @@ share of sun-lit probes passing each must-hold and of all probes within the budg
 ``--predict-spps``, scaled by 1/sqrt(spp) from the largest spp measured against a >= 16x reference.
 ``--jsonl`` appends per-probe records; ``--summarise a.jsonl,b.jsonl`` prints the summary of runs so saved.
 
+    python benchmarks/bench_convergence.py --many --seed 0 --houses 1 --probes 4 --ref-rounds 34 \
+        --spps 64,128,256,512,1024 --budget-spps 16,32,64 --jsonl probes.jsonl
+
 ``--camera-check``: per homes view of ``--houses`` houses from ``--seed``, the camera relative MSE of (a)
 512 spp raw and of each ``--camera-spps`` denoised by OIDN against two checked ``--camera-ref-spp``
 references, with the process CPU of each: which denoised spp matches the paper's setting.
 
     python benchmarks/bench_convergence.py --camera-check --houses 3 --camera 160x120 --camera-spps 16,32,64,128
-
-    python benchmarks/bench_convergence.py --many --seed 0 --houses 1 --probes 4 --ref-rounds 34 \
-        --spps 64,128,256,512,1024 --budget-spps 16,32,64 --jsonl probes.jsonl
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ import mitsuba as mi
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_dataset_cost import House, houses_from, rel_mse, sh_error  # noqa: E402
+from bench_dataset_cost import House, camera_part, houses_from, rel_mse, sh_error  # noqa: E402
 
 from svlight.mitsuba.camera_render import render_camera  # noqa: E402
 from svlight.mitsuba.integrators import integrator_dict  # noqa: E402
@@ -221,10 +221,8 @@ def camera_rows(house: House, removed: list[int], args, integrators: list[str]) 
     spps = [int(s) for s in args.camera_spps.split(",")]
     w, h = (int(x) for x in args.camera.split("x"))
     kw = dict(width=w, height=h, lighting=replace(house.lighting, removed_shapes=frozenset(removed)), aov_spp=1)
-    ref_a = render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=901, integrator="volpath", **kw)["rgb"]
-    ref_b = render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=902, integrator="volpath", **kw)["rgb"]
-    ref = 0.5 * (ref_a.astype(np.float64) + ref_b)
-    floor = rel_mse(ref_a, ref_b) / 4.0  # the mean reference's own relative MSE
+    ref, apart = camera_references(house, args.camera_ref_spp, integrator="volpath", **kw)
+    floor = apart / 4.0  # the mean reference's own relative MSE
     rows = []
     for name in integrators:
         errs = [rel_mse(render_camera(house.record, house.pose, spp=spp, seed=spp, integrator=name, **kw)["rgb"], ref)
@@ -235,35 +233,35 @@ def camera_rows(house: House, removed: list[int], args, integrators: list[str]) 
     return rows
 
 
+def camera_references(house: House, spp: int, **kw) -> tuple[np.ndarray, float]:
+    """(mean of two independent ``spp`` renders of the house's view, their distance as relative MSE).
+
+    The mean's own relative MSE is a quarter of the distance; ``kw`` goes to ``render_camera``.
+    """
+    a, b = (render_camera(house.record, house.pose, spp=spp, seed=s, **kw)["rgb"] for s in (901, 902))
+    return 0.5 * (a.astype(np.float64) + b), rel_mse(a, b)
+
+
 def camera_check(args) -> None:
     """--camera-check: per homes view, (a) 512 spp raw and OIDN-denoised spp against a checked reference.
 
     Two independent ``--camera-ref-spp`` references (their distance is printed: it should be ~2x
     their floor); the errors are relative MSE against their mean with the mean's own error (the
     floor, a quarter of the distance) subtracted; CPU is the process's (Dr.Jit's and OIDN's threads).
+    The settings are ``bench_dataset_cost.camera_part``'s, AOVs at 1 spp.
     """
-    from bench_dataset_cost import cpu  # noqa: PLC0415
-
-    from svlight.mitsuba.denoise import denoise  # noqa: PLC0415
-
     w, h = (int(x) for x in args.camera.split("x"))
+    spps = [int(x) for x in args.camera_spps.split(",")]
     for house in houses_from(args.seed, args.houses, style="homes"):
-        kw = dict(width=w, height=h, lighting=house.lighting, aov_spp=1)
-        refs = [render_camera(house.record, house.pose, spp=args.camera_ref_spp, seed=s, **kw)["rgb"].astype(np.float64)
-                for s in (901, 902)]
-        ref = 0.5 * (refs[0] + refs[1])
-        apart = rel_mse(refs[0], refs[1])
+        ref, apart = camera_references(house, args.camera_ref_spp, width=w, height=h, lighting=house.lighting,
+                                       aov_spp=1)
         floor = apart / 4.0
-        paper, cpu_a = cpu(lambda: render_camera(house.record, house.pose, spp=512, seed=5, **kw))
+        c = camera_part(house, w, h, spps, aov_spp=1, ref_spp=args.camera_ref_spp, seed=5, ref=ref)
         print(f"{house.record.house_id} {w}x{h}: references of {args.camera_ref_spp} spp {apart:.5f} apart (floor "
-              f"{floor:.5f}); (a) 512 raw {rel_mse(paper['rgb'], ref) - floor:.5f} ({cpu_a:.1f} s CPU)", flush=True)
-        for spp in (int(x) for x in args.camera_spps.split(",")):
-            def new(spp=spp):
-                out = render_camera(house.record, house.pose, spp=spp, seed=10 + spp, **kw)
-                return out["rgb"], denoise(out["rgb"], out["albedo"], out["normal"]).rgb
-            (raw, den), seconds = cpu(new)
-            print(f"    {spp:5d} spp denoised {rel_mse(den, ref) - floor:.5f} (raw {rel_mse(raw, ref) - floor:.5f}); "
-                  f"{seconds:.1f} s CPU", flush=True)
+              f"{floor:.5f}); (a) 512 raw {c['err_a'] - floor:.5f} ({c['cpu_a']:.1f} s CPU)", flush=True)
+        for spp, d in c["denoised"].items():
+            print(f"    {spp:5d} spp denoised {d['err'] - floor:.5f} (raw {d['err_raw'] - floor:.5f}); "
+                  f"{d['cpu']:.1f} s CPU", flush=True)
 
 
 # --many: the issue's must-hold on many probes of homes houses, and the probe spp default by the budget.

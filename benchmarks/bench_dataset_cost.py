@@ -122,10 +122,15 @@ def sh_error(c: np.ndarray, ref: np.ndarray, lmax: int) -> float:
     return float(np.linalg.norm(c[:k] - ref[:k]) / np.linalg.norm(ref[:k]))
 
 
-def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref_spp: int, seed: int) -> dict:
-    """Reference; (a) 512 spp raw; denoised renders at each of ``spps``: CPU-seconds and relative MSE."""
+def camera_part(house: House, w: int, h: int, spps: list[int], aov_spp: int, ref_spp: int, seed: int,
+                ref: np.ndarray | None = None) -> dict:
+    """Reference; (a) 512 spp raw; denoised renders at each of ``spps``: CPU-seconds and relative MSE.
+
+    ``ref``: a reference rendered by the caller (then ``ref_spp`` is unused).
+    """
     kw = dict(width=w, height=h, lighting=house.lighting)
-    ref = render_camera(house.record, house.pose, spp=ref_spp, seed=seed + 7, **kw)["rgb"]
+    if ref is None:
+        ref = render_camera(house.record, house.pose, spp=ref_spp, seed=seed + 7, **kw)["rgb"]
     paper, cpu_a = cpu(lambda: render_camera(house.record, house.pose, spp=512, seed=seed, **kw))
     row = {"cpu_a": cpu_a, "err_a": rel_mse(paper["rgb"], ref), "denoised": {}}
     for spp in spps:

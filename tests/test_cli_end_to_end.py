@@ -2,7 +2,8 @@
 
 A tiny procedural build (two one-room houses at smoke sizes, half of them val, so the split has a
 val house; the light-dominated image rule relaxed so that a bright window does not leave one house
-without images, which would leave no val house) stands in for the demo; every command runs in this process through typer's runner.
+without images, which would leave no val house) stands in for the demo; every command runs in
+this process through typer's runner.
 """
 
 from __future__ import annotations
