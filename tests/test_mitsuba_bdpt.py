@@ -26,6 +26,7 @@ register_bdpt()
 
 BDPT = {"type": "bdpt"}
 PATH = {"type": "path", "max_depth": -1}
+VOLPATH = {"type": "volpath", "max_depth": -1}
 
 
 def _renders(scene: mi.Scene, spp: int, seeds: range) -> np.ndarray:
@@ -206,6 +207,45 @@ def test_portal_light_subpaths_give_each_strategy_its_share() -> None:
 
     _assert_agree(alone(2, 1, range(8)), alone(1, 2, range(50, 58)))
     _assert_agree(alone(2, 2, range(8)), alone(1, 3, range(50, 58)))
+
+
+# -- thin glass: a pane makes no vertex, connections pass it with its transmittance ------------
+
+
+def _behind_pane(s: int, t: int, mis: bool, spp: int, seeds: range) -> np.ndarray:
+    integrator = {"type": "bdpt", "strategy_s": s, "strategy_t": t, "strategy_mis": mis}
+    return _renders(scenes.separated_panels(integrator, 8, pane=True), spp, seeds).mean(axis=(1, 2, 3))
+
+
+def test_each_strategy_alone_sees_the_light_through_a_pane() -> None:
+    """All light leaves through a pane. Unweighted, the strategies that sample the crossing (s = 0: the camera
+    path hits the light; (2, 1): the light subpath crosses and splats) agree with next-event estimation, whose
+    shadow ray is weighted by the pane's transmittance; weighted, they sum to it. With the pane blocking the
+    shadow ray (as before), NEE is 0."""
+    seeds = range(10)
+    reference = _behind_pane(1, 2, False, 512, range(200, 210))
+    assert np.all(reference > 0)
+    weighted_sum = np.zeros(len(seeds))
+    for s in range(0, 3):
+        _assert_agree(_behind_pane(s, 3 - s, False, 2048 if s == 0 else 512, seeds), reference)
+        weighted_sum += _behind_pane(s, 3 - s, True, 256, seeds)
+    _assert_agree(weighted_sum, reference)
+    # The pane's transmittance is in it: the same light without the pane is brighter by about 1 / T'.
+    open_nee = _renders(scenes.separated_panels({"type": "bdpt", "strategy_s": 1, "strategy_t": 2,
+                                                 "strategy_mis": False}, 8), 512, range(200, 210)).mean(axis=(1, 2, 3))
+    assert 0.85 < reference.mean() / open_nee.mean() < 0.95
+
+
+@pytest.mark.parametrize("portals", [False, True])
+def test_probe_behind_a_pane_matches_volpath(portals: bool) -> None:
+    """Sun and sky through a glazed window, light subpaths from the sky or from the window portals: every face
+    within 3 sigma of Mitsuba's volpath (whose shadow rays pass the pane the same way)."""
+    seeds = range(8)
+    scene = scenes.window_room(BDPT, 8, env="sun", pane=True, portals=portals, probe=True)
+    bdpt = _face_means(_renders(scene, 128, seeds), 6)
+    vol = _face_means(_renders(scenes.window_room(VOLPATH, 8, env="sun", pane=True, probe=True), 256, range(100, 108)),
+                      6)
+    _assert_agree(bdpt, vol)
 
 
 # -- convergence and determinism --------------------------------------------------------------

@@ -154,7 +154,7 @@ def test_volpath_agrees_with_mitsubas_path_behind_a_reflecting_pane(glazing):
     assert np.all(_z_scores(vol, ref) < 3.0), (vol.mean(axis=0), ref.mean(axis=0))
 
 
-@pytest.mark.parametrize("integrator", ["volpath", "path"])
+@pytest.mark.parametrize("integrator", ["volpath", "path", "bdpt"])
 def test_furnace_with_a_lossless_pane_inside_gives_le_over_one_minus_rho(integrator):
     """A pane that reflects or transmits everything (R' + T' = 1) leaves the furnace at Le / (1 - rho)."""
     le, albedo = 0.7, 0.5

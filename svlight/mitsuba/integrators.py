@@ -20,7 +20,8 @@
   behind a window pane reach the room only through BSDF-sampled paths: the sun is a caustic
   and the error stops falling with spp (docs/render_calibration.md). Without panes it
   gives the same expectation as ``volpath``.
-- ``bdpt``: ``svlight.mitsuba.bdpt`` (its connections are blocked by panes, as in ``path``).
+- ``bdpt``: ``svlight.mitsuba.bdpt``. A pane it crosses makes no vertex and its connections pass
+  panes with their transmittance, as ``volpath``'s shadow rays do (``bdpt.null_surfaces``).
 """
 
 from __future__ import annotations
@@ -31,6 +32,16 @@ from svlight.mitsuba.lighting_spec import Lighting
 
 INTEGRATORS = ("auto", "volpath", "path", "bdpt")
 DEFAULT_INTEGRATOR = "auto"
+
+# Integrators this project implements itself, with the version of what they render: a change
+# that changes their images bumps it, and the units rendered with them are keyed anew.
+# bdpt 2: panes crossed make no vertex, connections pass them with their transmittance.
+OWN_INTEGRATOR_VERSIONS = {"bdpt": 2}
+
+
+def integrator_code_versions(name: str) -> dict[str, int]:
+    """{name: version} for an integrator of this project's own (``bdpt``), else {} (Mitsuba's are pinned)."""
+    return {name: OWN_INTEGRATOR_VERSIONS[name]} if name in OWN_INTEGRATOR_VERSIONS else {}
 
 # The AOVs every camera render carries, in their film order: albedo (3),
 # depth = ray distance, 0 on a miss (1), shading normal in world space (3).

@@ -161,7 +161,8 @@ class CamerasConfig:
 
 _INTEGRATOR_DOC = ("'auto': 'volpath' for scenes with thin glass or masks, else 'path'; 'volpath': shadow rays pass "
                    "thin window panes with their Fresnel transmittance (exact); 'path' blocks them, so sun behind glass "
-                   "is a caustic (docs/render_calibration.md); 'bdpt' as 'path'")
+                   "is a caustic (docs/render_calibration.md); 'bdpt' (this project's): its connections pass panes "
+                   "as 'volpath''s shadow rays do")
 
 
 @dataclass

@@ -99,6 +99,9 @@ def plan_stage(stage: Stage, ctx: PlanContext, config: Config,
     input after one of them: an input name is the stage whose unit it is.
     """
     cslice = keyed_slice(config, stage.config)
+    code = stage.code_versions(cslice) if stage.code_versions is not None else {}
+    if code:
+        cslice = {**cslice, "code_versions": code}
     seed = config.build.seed
     out: dict[str, UnitSpec] = {}
     seen: set[str] = set()

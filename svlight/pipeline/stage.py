@@ -56,6 +56,11 @@ class Stage:
     # Uses Mitsuba: the engine activates the variant (``[render] variant``, Dr.Jit threads = the unit's
     # threads) before ``run`` and hands it over as ``ctx.variant``; stages never choose it themselves.
     renders: bool = False
+    # Versions of code the stage runs that is not its own, for the config it is given: e.g. an
+    # integrator this project implements, which can change what a unit renders without the stage
+    # changing. Keyed with the config slice when not empty, so only the units that ran that code
+    # are keyed anew when it changes (an empty dict leaves every key as it was).
+    code_versions: Callable[[dict[str, Any]], dict[str, int]] | None = None
 
 
 class PlanContext:

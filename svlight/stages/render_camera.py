@@ -7,6 +7,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from svlight.mitsuba.integrators import integrator_code_versions
 from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.imaging.tonemap import luminance
@@ -82,5 +83,6 @@ STAGE = Stage(
     plan=plan,
     run=run,
     renders=True,
+    code_versions=lambda cslice: integrator_code_versions(cslice["camera_render"]["integrator"]),
     doc="HDR RGB (float16; denoised, raw beside it), albedo, depth and shading normal per camera",
 )

@@ -9,6 +9,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from svlight.geometry.cubemap import mean_intensity
+from svlight.mitsuba.integrators import integrator_code_versions
 from svlight.pipeline.inputs import row_inputs
 from svlight.pipeline.stage import PlanContext, Stage, UnitContext, UnitSpec
 from svlight.schemas.render import RENDER_PROBES_FIELDS
@@ -91,5 +92,6 @@ STAGE = Stage(
     plan=plan,
     run=run,
     renders=True,
+    code_versions=lambda cslice: integrator_code_versions(cslice["probes"]["integrator"]),
     doc="light cubemaps 6xNxNx3 and depth cubemaps 6xNxN (float32) per probe",
 )

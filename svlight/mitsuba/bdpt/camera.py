@@ -30,6 +30,7 @@ from svlight.mitsuba.bdpt.bsdf import (
 from svlight.mitsuba.bdpt.config import BDPTConfig
 from svlight.mitsuba.bdpt.light import LightSampling
 from svlight.mitsuba.bdpt.mis import after_hit, after_scatter, mis, safe_div, safe_rcp, side_sum, weight
+from svlight.mitsuba.bdpt.null_surfaces import next_ray, passes_straight
 
 
 def _unidirectional_weight(p_this: Any, p_other: Any) -> Any:
@@ -37,8 +38,8 @@ def _unidirectional_weight(p_this: Any, p_other: Any) -> Any:
     return weight(mis(safe_div(p_other, p_this)))
 
 
-def _emitted(scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active):
-    """Strategy s = 0, t = depth + 1: radiance the camera path found by itself."""
+def _emitted(scene, cfg, lights, si, dist, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active):
+    """Strategy s = 0, t = depth + 1: radiance the camera path found by itself (``dist``: from ``prev_it``)."""
     hit = active & si.is_valid()
     emitter = si.emitter(scene, active)
     if emitter is None:  # scalar variant
@@ -53,7 +54,7 @@ def _emitted(scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, d
     on_shape = has_em & hit
     p_pos = si.shape.pdf_position(mi.PositionSample3f(si), on_shape) if not scalar_inactive(on_shape) else 0.0
     p_sel = emitter.sampling_weight() * lights.selection_norm
-    p_nee_area = safe_div(p_nee * cos_in, dr.square(si.t))
+    p_nee_area = safe_div(p_nee * cos_in, dr.square(dist))
     s_area = mis(p_nee_area) * dvcm + mis(p_sel * p_pos * cos_in / dr.pi) * dvc
     # Emitter at infinity: directions in solid angle, emission adds the disk density.
     env = has_em & lnot(hit)
@@ -72,10 +73,14 @@ def _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, a
     ctx_imp = mi.BSDFContext(mi.TransportMode.Importance)
     if scalar_inactive(active):
         return mi.Spectrum(0.0)
-    ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(active), True, active)
+    glass = lights.straight_passes
+    ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(active), not glass, active)
     act = active & (ds.pdf > 0)
     if scalar_inactive(act):
         return mi.Spectrum(0.0)
+    if glass:  # the shadow ray passes panes with their transmittance
+        act, tr = lights.visibility(scene, si.spawn_ray_to(ds.p), ds.p, act)
+        em_weight = em_weight * tr
     wo = si.to_local(ds.d)
     f, pdf_fwd = bsdf.eval_pdf(ctx_rad, si, wo, act)
     pdf_rev = reverse_pdf(bsdf, ctx_imp, si, wo, act)
@@ -99,7 +104,8 @@ def _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, a
     return dr.select(act, value, 0.0)
 
 
-def _connect_one_light_vertex(scene, sampler, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, active):
+def _connect_one_light_vertex(scene, sampler, store, lane, n_conn, cfg, lights, si, bsdf, beta, dvcm, dvc, depth,
+                              active):
     """Strategies s ≥ 2, t = depth + 1: connect z_depth to one of y_1..y_n_conn, chosen uniformly."""
     ctx_rad = mi.BSDFContext()
     ctx_imp = mi.BSDFContext(mi.TransportMode.Importance)
@@ -123,7 +129,9 @@ def _connect_one_light_vertex(scene, sampler, store, lane, n_conn, cfg, si, bsdf
     rev_y = reverse_pdf(v.bsdf, ctx_rad, si_y, wo_y, act)
     contrib = beta * f_z * f_y * corr * v.beta * inv_dist2 * mi.Float(n_conn)
     act = act & ok & (dr.max(contrib) > 0)
-    act = act & lnot(scene.ray_test(si.spawn_ray_to(v.p), act))
+    act, tr = lights.visibility(scene, si.spawn_ray_to(v.p), v.p, act)
+    if tr is not None:
+        contrib = contrib * tr
     s_light = side_sum(pdf_z * abs_dot(v.n, d) * inv_dist2, v.dvcm, v.dvc, rev_y)
     s_cam = side_sum(pdf_y * abs_dot(si.n, d) * inv_dist2, dvcm, dvc, rev_z)
     w = weight(s_light, s_cam)
@@ -159,19 +167,25 @@ def trace_camera_subpaths(
     dvc = mi.Float(0.0)
     n_light = mi.UInt32(n_light)
 
-    def body(depth, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active):
+    glass = lights.straight_passes
+
+    def body(depth, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, t_prev, result, sampler, active):
         si = pi.compute_surface_interaction(ray, si_flags(), active)
         hit = active & si.is_valid()
-        dvcm_h, dvc_h = after_hit(dvcm, dvc, dr.square(si.t), abs_dot(si.n, ray.d))
+        dist = t_prev + si.t if glass else si.t  # from the last real vertex: panes crossed keep the line
+        dvcm_in, dvc_in = dvcm, dvc
+        dvcm_h, dvc_h = after_hit(dvcm, dvc, dr.square(dist), abs_dot(si.n, ray.d))
         dvcm = dr.select(hit, dvcm_h, dvcm)
         dvc = dr.select(hit, dvc_h, dvc)
         result = result + _emitted(
-            scene, cfg, lights, si, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active
+            scene, cfg, lights, si, dist, ray, prev_it, prev_pdf, prev_delta, beta, dvcm, dvc, depth, active
         )
 
-        active = hit & (depth < cfg.max_depth)
+        # A pane is crossed at any depth: it adds no edge.
+        straight = passes_straight(si.bsdf(ray), hit) if glass and not scalar_inactive(hit) else False
+        active = hit & ((depth < cfg.max_depth) | straight)
         if scalar_inactive(active):
-            return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active
+            return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, t_prev, result, sampler, active
         bsdf = si.bsdf(ray)
         smooth = active & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
         result = result + _next_event(scene, sampler, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, smooth)
@@ -179,29 +193,42 @@ def trace_camera_subpaths(
         k_max = max(cfg.bidir_depth - 1, 0)
         n_conn = dr.minimum(n_light, mi.UInt32(k_max) - dr.minimum(depth, k_max))
         result = result + _connect_one_light_vertex(
-            scene, sampler, store, lane, n_conn, cfg, si, bsdf, beta, dvcm, dvc, depth, smooth
+            scene, sampler, store, lane, n_conn, cfg, lights, si, bsdf, beta, dvcm, dvc, depth, smooth
         )
 
         bs, bsdf_weight = bsdf.sample(ctx_rad, si, sampler.next_1d(active), sampler.next_2d(active), active)
         wo_world = si.to_world(bs.wo)
         pdf_rev = reverse_pdf(bsdf, ctx_imp, si, bs.wo, active)
-        is_delta = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)
+        crossed = (active & straight & mi.has_flag(bs.sampled_type, mi.BSDFFlags.Null)) if glass else False
+        is_delta = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)  # Null included
         dvcm, dvc = after_scatter(dvcm, dvc, bs.pdf, pdf_rev, abs_dot(si.n, wo_world), is_delta)
         beta = beta * bsdf_weight
         active = active & (dr.max(beta) > 0)
+        if glass:  # a crossing keeps the last real vertex's quantities
+            dvcm = dr.select(crossed, dvcm_in, dvcm)
+            dvc = dr.select(crossed, dvc_in, dvc)
+            active = active & (crossed | (depth < cfg.max_depth))
+            t_prev = dr.select(crossed, dist, 0.0)
 
-        use_rr = active & (depth >= cfg.rr_depth)
+        use_rr = active & lnot(crossed) & (depth >= cfg.rr_depth)
         q = dr.minimum(dr.max(beta), 0.95)
         u_rr = sampler.next_1d(use_rr)
         active = active & (lnot(use_rr) | (u_rr < q))
         beta = dr.select(use_rr, beta * safe_rcp(q), beta)
 
-        prev_it = mi.Interaction3f(si)
-        prev_pdf = bs.pdf
-        prev_delta = is_delta
-        ray = si.spawn_ray(wo_world)
+        if glass:
+            prev_it = dr.select(crossed, prev_it, mi.Interaction3f(si))
+            prev_pdf = dr.select(crossed, prev_pdf, bs.pdf)
+            prev_delta = dr.select(crossed, prev_delta, is_delta)
+            depth = dr.select(crossed, depth, depth + 1)
+        else:
+            prev_it = mi.Interaction3f(si)
+            prev_pdf = bs.pdf
+            prev_delta = is_delta
+            depth = depth + 1
+        ray = next_ray(si, ray, wo_world, crossed)
         pi = scene.ray_intersect_preliminary(ray, coherent=False, active=active)
-        return depth + 1, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, result, sampler, active
+        return depth, ray, pi, beta, dvcm, dvc, prev_it, prev_pdf, prev_delta, t_prev, result, sampler, active
 
     state = (
         mi.UInt32(1),
@@ -213,9 +240,10 @@ def trace_camera_subpaths(
         dr.zeros(mi.Interaction3f),
         mi.Float(0.0),
         mi.Bool(False),
+        mi.Float(0.0),
         dr.zeros(mi.Spectrum),
         sampler,
         mi.Bool(active),
     )
     state = dr.while_loop(state, lambda *s: s[-1], body, label="bdpt camera subpaths")
-    return state[9]
+    return state[10]

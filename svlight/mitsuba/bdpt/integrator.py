@@ -25,6 +25,9 @@ Supported: area emitters (one-sided, diffuse emission) and emitters at infinity
 ``svlight.mitsuba.portal_emitter``, whose light subpaths start on the window portals); smooth BSDFs (diffuse, two-sided, rough
 conductors/plastics) take part in every connection, delta BSDFs (``thindielectric``,
 ``dielectric``, smooth ``conductor``) only in the strategies that do not connect at them.
+Thin glass (``thindielectric``, ``null``: a null component and nothing smooth) is crossed
+without a vertex, and connections pass it with its transmittance (``null_surfaces``), as
+``volpath``'s shadow rays do; a mask over a smooth BSDF stays a delta vertex that blocks them.
 Perspective sensors and the ``batch`` sensor. Not supported: participating media, point,
 spot and directional emitters, thin-lens cameras (for light tracing).
 """
