@@ -1,14 +1,17 @@
-"""Equal-time comparison of ``bdpt`` and Mitsuba's ``path``, each with and without window portals.
+"""Equal-time comparison of ``bdpt`` with Mitsuba's unidirectional tracers, with and without window portals.
 
-For each scene: a high-sample ``path`` reference; the samples/s of each method (median of a
-few timed renders after a warm-up that compiles the kernels); then, at equal render time,
-the MSE against the reference (median over seeds). Efficiency = 1 / (MSE · time), printed
-relative to plain ``path`` in the same run (> 1: better than ``path``): by pixel MSE, by the
-median over pixels of the squared error (a sun seen directly makes the MSE mostly pixel
-noise that no light sampling changes) and, for probes, by the RMS relative error of the six
-face means (what low-order SH keep). Portal variants
-(``+portal``) run only on the window-lit scenes. Run: ``python benchmarks/bench_bdpt.py``
-(``--quick`` for a shorter run with fewer scenes, or name the scenes to run).
+For each scene: a high-sample reference; the samples/s of each method (median of a few timed
+renders after a warm-up that compiles the kernels); then, at equal render time, the MSE
+against the reference (median over seeds). Efficiency = 1 / (MSE · time), printed relative to
+the integrator ``auto`` picks for the scene, in the same run (> 1: better): ``path``, or
+``volpath`` where thin glass is in the scene (its shadow rays pass the pane; ``path``'s do not,
+so behind glass ``path`` is also run but is no baseline, and the reference is ``volpath``'s).
+By pixel MSE, by the median over pixels of the squared error (a sun seen directly makes the
+MSE mostly pixel noise that no light sampling changes) and, for probes, by the RMS relative
+error of the six face means (what low-order SH keep). Portal variants (``+portal``) run only
+on the window-lit scenes. Run: ``python benchmarks/bench_bdpt.py`` (``--quick`` for a shorter
+run with fewer scenes, or name the scenes to run; ``--seconds S`` and ``--repeats N`` set the
+equal render time and the number of seeds, default 1 s and 5).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import bdpt_scenes as scenes  # noqa: E402
 
 from svlight.mitsuba.bdpt import register_bdpt  # noqa: E402
+from svlight.mitsuba.bdpt.null_surfaces import scene_has_straight_passes  # noqa: E402
 
 register_bdpt()
 
@@ -54,14 +58,17 @@ SCENES = {
     "window_room": (lambda i, r, p: scenes.window_room(i, r, portals=p), 16, 32768, True),
     "window_probe_sky": (lambda i, r, p: scenes.window_room(i, r, portals=p, probe=True), 8, 32768, True),
     "window_probe_sun": (lambda i, r, p: scenes.window_room(i, r, env="sun", portals=p, probe=True), 8, 32768, True),
+    "pane_probe_sun": (lambda i, r, p: scenes.window_room(i, r, env="sun", pane=True, portals=p, probe=True), 8, 32768,
+                       True),
     "house_daylight": (lambda i, r, p: house_probe(i, r, p, lamps=False), 8, 8192, True),
     "house_lamps_day": (house_probe, 8, 8192, True),
     "probe_under_table": (lambda i, r, p: scenes.probe_under_table(i, r), 12, 8192, False),
     "open_bright_room": (lambda i, r, p: scenes.open_bright_room(i, r), 16, 16384, False),
 }
-QUICK = ("window_probe_sky", "window_probe_sun", "house_daylight")
+QUICK = ("window_probe_sun", "pane_probe_sun", "house_daylight")
 METHODS = {  # label: (integrator dict, portals)
     "path": ({"type": "path", "max_depth": -1}, False),
+    "volpath": ({"type": "volpath", "max_depth": -1}, False),  # only where the scene has thin glass
     "path+portal": ({"type": "path", "max_depth": -1}, True),
     "bdpt": ({"type": "bdpt", "max_depth": -1}, False),
     "bdpt+portal": ({"type": "bdpt", "max_depth": -1}, True),
@@ -91,20 +98,22 @@ def _face_error(img: np.ndarray, reference: np.ndarray) -> float:
     return float(np.sqrt(np.mean(((faces(img) - ref) / ref) ** 2)))
 
 
-def bench_scene(name: str) -> dict[str, dict[str, float]]:
+def bench_scene(name: str, seconds: float = EQUAL_TIME_S, repeats: int = REPEATS) -> dict[str, dict[str, float]]:
     build, res, ref_spp, windowed = SCENES[name]
-    reference, _ = _render(build(METHODS["path"][0], res, False), ref_spp, 12345)
+    glass = scene_has_straight_passes(build(METHODS["path"][0], res, False))
+    baseline = "volpath" if glass else "path"  # what integrator "auto" renders the scene with
+    reference, _ = _render(build(METHODS[baseline][0], res, False), ref_spp, 12345)
     pixels = reference.shape[0] * reference.shape[1]
     cubemap = reference.shape[1] == 6 * reference.shape[0]
     out: dict[str, dict[str, float]] = {}
     for label, (integrator, portals) in METHODS.items():
-        if portals and not windowed:
+        if (portals and not windowed) or (label == "volpath" and not glass):
             continue
         scene = build(integrator, res, portals)
-        rate = _samples_per_second(scene, pixels, 16)
-        spp = max(1, round(rate * EQUAL_TIME_S / pixels))
+        rate = _samples_per_second(scene, pixels, 64)  # 16 spp renders were mostly fixed cost: rates off by up to 10x
+        spp = max(1, round(rate * seconds / pixels))
         mses, meds, face2, times = [], [], [], []
-        for seed in range(REPEATS):
+        for seed in range(repeats):
             img, dt = _render(scene, spp, 100 + seed)
             mses.append(float(np.mean((img - reference) ** 2)))
             meds.append(float(np.median((img - reference) ** 2)))
@@ -118,7 +127,7 @@ def bench_scene(name: str) -> dict[str, dict[str, float]]:
             "med": statistics.median(meds),
             "face": float(np.sqrt(np.mean(face2))),
         }
-    base = out["path"]
+    base = out[baseline]
     for r in out.values():
         r["eff"] = (base["mse"] * base["time"]) / (r["mse"] * r["time"])
         r["eff_med"] = (base["med"] * base["time"]) / (r["med"] * r["time"])
@@ -126,17 +135,23 @@ def bench_scene(name: str) -> dict[str, dict[str, float]]:
     return out
 
 
+def _option(argv: list[str], name: str, default: float) -> float:
+    return float(argv[argv.index(name) + 1]) if name in argv else default
+
+
 def main(argv: list[str]) -> None:
     chosen = [a for a in argv if a in SCENES]
     names = chosen or (QUICK if "--quick" in argv else tuple(SCENES))
+    seconds, repeats = _option(argv, "--seconds", EQUAL_TIME_S), int(_option(argv, "--repeats", REPEATS))
     t0 = time.perf_counter()
-    print(f"equal time target {EQUAL_TIME_S:.1f} s per render, medians over {REPEATS} repeats")
-    print("eff: equal-time efficiency relative to plain path, by pixel MSE, by the median pixel squared error")
+    print(f"equal time target {seconds:.1f} s per render, medians over {repeats} repeats")
+    print("eff: equal-time efficiency relative to auto's integrator (path; volpath behind glass), by pixel MSE, by the")
+    print("median pixel squared error")
     print("(robust to a sun seen directly, whose pixel noise no light sampling changes) and by the face-mean error")
     columns = ("Ms/s", 7), ("spp", 6), ("MSE", 10), ("eff", 6), ("eff med", 7), ("face err", 8), ("eff", 6)
     print(f"{'scene':18s} {'method':12s} " + " ".join(f"{c:>{w}s}" for c, w in columns))
     for name in names:
-        for label, r in bench_scene(name).items():
+        for label, r in bench_scene(name, seconds, repeats).items():
             print(
                 f"{name:18s} {label:12s} {r['rate'] / 1e6:7.3f} {r['spp']:6d} {r['mse']:10.3e} {r['eff']:6.2f} "
                 f"{r['eff_med']:7.2f} {r['face']:8.4f} {r['eff_face']:6.2f}",

@@ -9,7 +9,8 @@ Scenes, one of each source style, all lit by a sunsky panorama through their win
 - ``xml``: a Mitsuba XML window room written here (a ``thindielectric`` pane, an ``envmap`` sky with a
   sun), loaded through the XML source like any user scene.
 
-Per scene and integrator (``volpath``, which ``auto`` picks for glazed scenes, and ``path``): probe SH relative L2
+Per scene and integrator (``--integrators``: ``volpath``, which ``auto`` picks for glazed scenes, and ``path``;
+``bdpt`` too, and ``NAME+portals`` with the sky sampled through the windows): probe SH relative L2
 error of degrees <= 2 and <= 5 (median over ``--seeds``, with the process CPU per sample) and camera
 relative MSE at each spp,
 against a reference that is itself checked: two independent ``volpath`` references of
@@ -150,6 +151,7 @@ def xml_house(folder: Path, rng: np.random.Generator) -> House:
 
 
 SCENES = ("boxes", "homes", "homes_open", "xml")
+PORTALS = "+portals"  # an integrator name with this suffix renders the probe with window portals
 
 
 def scene_houses(names: list[str], folder: Path, seed: int) -> dict[str, tuple[House, list[int]]]:
@@ -200,21 +202,36 @@ def probe_rows(house: House, removed: list[int], args, integrators: list[str]) -
         ref_ok = gap <= 3.0 * np.hypot(err_a, err_b)
         floor = 0.5 * np.hypot(err_a, err_b)  # the mean reference's own RMS error
         for name in integrators:
-            integ = mi.load_dict(integrator_dict(name))
+            base, portals = name.removesuffix(PORTALS), name.endswith(PORTALS)
+            integ = mi.load_dict(integrator_dict(base))
+            # "+portals": the same probe with the sky sampled through the windows; the reference stays without.
+            with_portals = build_scene(house.record, replace(house.lighting, removed_shapes=frozenset(removed),
+                                                             portals=True), sensors=sensors) if portals else scene
             e2, e5 = [], []
             cpu0 = time.process_time()
             for spp in spps:
-                cs = [probe_coeffs(scene, i, integ, spp, 100 * s + spp) for s in range(args.seeds)]
+                cs = [probe_coeffs(with_portals, i, integ, spp, 100 * s + spp) for s in range(args.seeds)]
                 e2.append(med(sh_error(c, ref, 2) for c in cs))
                 e5.append(med(sh_error(c, ref, 5) for c in cs))
             cpu_us = (time.process_time() - cpu0) / (args.seeds * sum(spps) * 6 * args.face**2) * 1e6
-            per_round = [sh_error(probe_coeffs(scene, i, integ, spps[0], round_seed(7 + i, r)), ref, 5)
+            per_round = [sh_error(probe_coeffs(with_portals, i, integ, spps[0], round_seed(7 + i, r)), ref, 5)
                          for r in range(args.rounds)]
             rows.append({"probe": i, "integrator": name, "spps": spps, "l2": e2, "l5": e5, "floor": floor,
                          "slope": loglog_slope(spps, floor_corrected(e5, floor)),
                          "outlier": max(per_round) / med(per_round), "gap": gap, "ref_ok": ref_ok,
                          "cpu_us": cpu_us})
     return rows
+
+
+def equal_cpu_efficiency(row: dict, rows: list[dict]) -> float:
+    """1 / (error² · CPU per sample) at the last spp relative to the first integrator's on the same probe (> 1:
+    better); the error is floor-corrected l <= 5."""
+    base = next(r for r in rows if r["probe"] == row["probe"])
+
+    def cost(r: dict) -> float:
+        return floor_corrected(r["l5"], r["floor"])[-1] ** 2 * r["cpu_us"]
+
+    return cost(base) / cost(row)
 
 
 def camera_rows(house: House, removed: list[int], args, integrators: list[str]) -> list[dict]:
@@ -225,7 +242,9 @@ def camera_rows(house: House, removed: list[int], args, integrators: list[str]) 
     floor = apart / 4.0  # the mean reference's own relative MSE
     rows = []
     for name in integrators:
-        errs = [rel_mse(render_camera(house.record, house.pose, spp=spp, seed=spp, integrator=name, **kw)["rgb"], ref)
+        base, portals = name.removesuffix(PORTALS), name.endswith(PORTALS)
+        view = dict(kw, lighting=replace(kw["lighting"], portals=True)) if portals else kw
+        errs = [rel_mse(render_camera(house.record, house.pose, spp=spp, seed=spp, integrator=base, **view)["rgb"], ref)
                 for spp in spps]
         corrected = [e - floor if e > floor else e for e in errs]
         rows.append({"integrator": name, "spps": spps, "mse": errs, "floor": floor,
@@ -470,7 +489,8 @@ def many(args) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="boxes,homes,xml", help=f"comma-separated, of {', '.join(SCENES)}")
-    ap.add_argument("--integrators", default="volpath,path")
+    ap.add_argument("--integrators", default="volpath,path",
+                    help="comma-separated integrator names; NAME+portals samples the sky through the windows")
     ap.add_argument("--seed", type=int, default=0, help="first procedural house / XML sky seed")
     ap.add_argument("--face", type=int, default=8)
     ap.add_argument("--probes", type=int, default=1, help="probes per scene (procedural views have 4)")
@@ -513,10 +533,12 @@ def main() -> None:
             panes = len(shadow_passing_shapes(build_scene(house.record, Lighting(removed_shapes=frozenset(removed)))))
             print(f"\n== {name}: {house.record.house_id}, {len(house.record.shapes) - len(removed)} shapes, {panes} "
                   f"that pass shadow rays (thin glass)", flush=True)
-            for r in probe_rows(house, removed, args, integrators):
+            rows = probe_rows(house, removed, args, integrators)
+            for r in rows:
                 errs = " ".join(f"{s}:{e2:.4f}/{e5:.4f}" for s, e2, e5 in zip(r["spps"], r["l2"], r["l5"]))
                 print(f"  probe {r['probe']} {r['integrator']:8s} SH err l<=2/l<=5 at spp {errs}; slope l<=5 "
-                      f"{r['slope']:+.2f}; outlier x{r['outlier']:.1f}; {r['cpu_us']:.2f} us CPU/sample; refs {r['gap']:.4f} apart "
+                      f"{r['slope']:+.2f}; outlier x{r['outlier']:.1f}; {r['cpu_us']:.2f} us CPU/sample; "
+                      f"eff {equal_cpu_efficiency(r, rows):.2f}; refs {r['gap']:.4f} apart "
                       f"({'ref ok' if r['ref_ok'] else 'REFS DISAGREE'}, floor {r['floor']:.4f})", flush=True)
             if not args.no_camera:
                 for r in camera_rows(house, removed, args, integrators):
