@@ -92,6 +92,32 @@ def test_panes_and_masks_pass_shadow_rays_thick_glass_and_walls_do_not():
         integrator_dict("auto")
 
 
+def test_a_window_that_is_glass_is_rendered_as_the_pane_and_stays_a_portal():
+    """A source whose window shape is the pane (an XML ``WindowPane`` of thin glass, a mesh file's upright glass
+    sheet in a wall) is labelled "window": it is rendered as glass, not left out as an opening, and its
+    triangles are still the window's portals. A window without glass (an opening patch) is still left out."""
+    from svlight.mitsuba.portals import window_triangles
+
+    as_other = window_room(with_pane=True)
+    as_window = window_room(with_pane=True)
+    i = [s.name for s in as_window.shapes].index("window_pane")
+    as_window.shapes[i].label = "window"
+    assert as_window.shapes[i].is_window
+    assert shadow_passing_shapes(build_scene(as_window)) == [f"shape_{i:05d}"]
+    assert resolve_integrator("auto", as_window) == "volpath"
+    assert len(window_triangles(as_window)) == 2 and len(window_triangles(as_other)) == 0
+    sensors = [cubemap_sensor(PROBE, tilted_frame(), N, 64, 0)]
+    lighting = sky_lighting(sun_sky())
+    a = render_cubemap(build_scene(as_window, lighting, sensors=sensors), 0, 16, 3, mi.load_dict(integrator_dict("volpath")))
+    b = render_cubemap(build_scene(as_other, lighting, sensors=sensors), 0, 16, 3, mi.load_dict(integrator_dict("volpath")))
+    assert np.array_equal(a, b)  # the same pane, whatever its label
+    opening = window_room(with_pane=True)
+    opening.shapes[i].label = "window"
+    opening.shapes[i].material = Material(kind="diffuse")
+    assert shadow_passing_shapes(build_scene(opening)) == []
+    assert f"shape_{i:05d}" not in {sh.id() for sh in build_scene(opening).shapes()}
+
+
 def _sun_room(sun_dir: np.ndarray, irradiance: float, glazed: bool) -> mi.Scene:
     """The window room lit by a directional sun only; ``glazed``: a pane that transmits but never reflects.
 

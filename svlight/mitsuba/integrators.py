@@ -51,7 +51,7 @@ CAMERA_AOVS = "albedo:albedo,depth:depth,normal:sh_normal"
 def resolve_integrator(name: str, record: Any | None = None, lighting: Lighting | None = None) -> str:
     """The integrator that renders ``record`` lit by ``lighting`` for the configured ``name``: "auto" becomes
     "volpath" when the shapes it builds (all but ``lighting.removed_shapes``) include some that shadow rays pass
-    (thin glass, opacity < 1), else "path"; other names are kept."""
+    (thin glass, opacity < 1: ``is_glazing``), else "path"; other names are kept."""
     if name not in INTEGRATORS:
         raise ValueError(f"unknown integrator {name!r}; expected one of {INTEGRATORS}")
     if name != "auto":
@@ -60,12 +60,16 @@ def resolve_integrator(name: str, record: Any | None = None, lighting: Lighting 
         raise ValueError("integrator 'auto' needs the scene record to choose between volpath and path")
     dropped = lighting.removed_shapes if lighting is not None else frozenset()
     for i, shape in enumerate(record.shapes):
-        m = shape.material
-        if i in dropped or shape.is_window or len(shape.faces) == 0 or (m is None and shape.source_bsdf is None):
-            continue
-        if (m is not None and (m.kind == "thin_dielectric" or m.opacity < 1.0)) or _passes_shadow_rays(shape.source_bsdf):
+        if i not in dropped and len(shape.faces) and is_glazing(shape):
             return "volpath"
     return "path"
+
+
+def is_glazing(shape: Any) -> bool:
+    """Whether shadow rays pass the record shape's material (thin glass, opacity < 1, or a source BSDF with a
+    null component). Such a shape is rendered even when it is labelled a window: the pane in the opening."""
+    m = shape.material
+    return (m is not None and (m.kind == "thin_dielectric" or m.opacity < 1.0)) or _passes_shadow_rays(shape.source_bsdf)
 
 
 # Plugins with a null component that Mitsuba's volpath lets shadow rays through (with their transmittance).

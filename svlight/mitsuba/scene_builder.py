@@ -8,8 +8,9 @@ also get an ``area`` emitter. Mitsuba area emitters are one-sided: they emit on 
 of the shading normal, which is the face normal (counter-clockwise winding seen from the
 lit side) unless the mesh has vertex normals. A shape with ``emitter_two_sided`` gets a
 second, reversed copy ``BACK_OFFSET_M`` behind it that emits the other way (Mitsuba has no
-two-sided area emitter). Windows are not built at all: they are open portals onto the
-environment.
+two-sided area emitter). Windows are not built: they are open portals onto the environment,
+except a window whose material shadow rays pass (thin glass: ``integrators.is_glazing``), which
+is the pane in the opening and is rendered as the source modelled it.
 
 BSDFs are built once per scene and distinct description (``BsdfCache``): shapes that share a
 material share one Mitsuba BSDF (BSDF plugin loads are most of a scene build: a rough plastic
@@ -33,6 +34,7 @@ import mitsuba as mi
 import numpy as np
 
 from svlight.mitsuba.envmap import environment_emitter_dict
+from svlight.mitsuba.integrators import is_glazing
 from svlight.mitsuba.lighting_spec import Lighting
 from svlight.mitsuba.portal_emitter import with_window_portals
 from svlight.mitsuba.source_bsdf import source_bsdf_dict
@@ -258,7 +260,8 @@ def mitsuba_scene_dict(
     textures = TextureCache(record.textures) if record.textures else None
     bsdfs = BsdfCache()
     for i, shape in enumerate(record.shapes):
-        if i in dropped or shape.is_window or len(shape.faces) == 0:
+        # A window is an opening left out of the render, unless it is the pane in it (thin glass).
+        if i in dropped or (shape.is_window and not is_glazing(shape)) or len(shape.faces) == 0:
             continue
         emission = np.asarray(shape.emission, np.float64) * scale[i]
         scene[shape_id(i)] = shape_mesh(i, shape, emission, textures, bsdfs=bsdfs)

@@ -19,7 +19,9 @@ from svlight.scenes.validate import scene_error
 
 # Bump when the same files give another record (2: own OBJ parser, materials, textures, UVs, normals;
 # 3: labels from more of the names authors write, svlight.scenes.labels).
-LOADER_VERSION = 3
+# 4: same records, re-keyed because a window-labelled thin-glass pane (upright glass in a wall) is now
+# rendered; it was left out as an opening
+LOADER_VERSION = 4
 
 
 def load_mesh_house(sidecar_path: str | Path, allow_outside: bool = False) -> SceneRecord:

@@ -54,7 +54,8 @@ __all__ = ["load_xml_house", "referenced_files", "xml_house_id", "LOAD_VARIANT",
 
 LOAD_VARIANT = "scalar_rgb"
 # The XML loader's version, for content digests of XML houses: bump it when one file ingests differently.
-LOADER_VERSION = 3  # 3: shapes carry the file's own BSDF (source_bsdf); envmaps load as Mitsuba loads them
+LOADER_VERSION = 4  # 3: shapes carry the file's own BSDF (source_bsdf); envmaps load as Mitsuba loads them;
+# 4: same records, re-keyed because a window-labelled thin-glass pane is now rendered (it was left out)
 GENERIC_STEMS = ("scene",)  # <dir>/scene.xml is named after its folder
 _ENVIRONMENT_TYPES = {
     "EnvironmentMapEmitter": "envmap",
