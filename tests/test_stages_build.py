@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -35,6 +36,17 @@ def smoke_root(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("smoke")
     report = run_build(_cfg(root), str(root), BuildOptions(cluster="sync"))
     assert report.exit_code == 0, [s.failures for s in report.stages]
+    return root
+
+
+def _copy(smoke_root: Path, tmp_path: Path) -> Path:
+    """A private copy of the smoke build: a test that changes a setting re-runs only the stages it keys.
+
+    The units upstream of the change are the ones the copy already holds (same keys), so the test
+    pays only for what it checks; the copy keeps the module's build untouched for the other tests.
+    """
+    root = tmp_path / "copy"
+    shutil.copytree(smoke_root, root)
     return root
 
 
@@ -132,21 +144,22 @@ def test_bad_panorama_file_fails_only_itself(tmp_path: Path) -> None:
     assert next(s for s in report.stages if s.name == "split").counts["ok"] == 1  # the build went on
 
 
-def test_house_with_no_valid_camera_is_rejected_with_reason(tmp_path: Path) -> None:
-    root = tmp_path / "root"
+def test_house_with_no_valid_camera_is_rejected_with_reason(smoke_root: Path, tmp_path: Path) -> None:
+    root = _copy(smoke_root, tmp_path)
     cfg = _cfg(root, **{"cameras.max_single_surface_fraction": 0.0, "cameras.max_tries": 3})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="cameras"))
     cams = next(s for s in report.stages if s.name == "cameras")
-    assert cams.counts["rejected"] == 1
+    assert cams.submitted == 1 and cams.counts["rejected"] == 1  # re-run on the copy, and rejected
     reasons = rejections(Store(str(root)), "cameras")
     assert any("no valid view" in r and "one surface fills" in r for r in reasons), reasons
 
 
-def test_dark_probes_are_rejected_not_failed(tmp_path: Path) -> None:
-    root = tmp_path / "root"
+def test_dark_probes_are_rejected_not_failed(smoke_root: Path, tmp_path: Path) -> None:
+    root = _copy(smoke_root, tmp_path)
     cfg = _cfg(root, **{"filter.min_mean_intensity": 1e6})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="filter"))
     filt = next(s for s in report.stages if s.name == "filter")
+    assert filt.submitted == filt.planned  # every filter unit ran under the new threshold
     assert filt.counts["rejected"] == filt.planned > 0 and not filt.counts.get("failed")
     reasons = rejections(Store(str(root)), "filter")
     assert all(r.startswith("dark / behind a surface") for r in reasons)
@@ -171,24 +184,25 @@ def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
     assert found
 
 
-def test_two_processes_give_bit_identical_builds(tmp_path: Path) -> None:
-    digests = []
-    for name in ("a", "b"):
-        root = tmp_path / name
-        proc = subprocess.run([sys.executable, "-m", "svlight", "smoke", "--out", str(root), "--workers", "0"],
-                              capture_output=True, text=True, timeout=600)
-        assert proc.returncode == 0, proc.stderr[-2000:]
-        v = subprocess.run([sys.executable, "-m", "svlight", "verify", str(root)], capture_output=True, text=True)
-        assert v.returncode == 0, v.stdout + v.stderr
-        digests.append(next(line for line in v.stdout.splitlines() if line.startswith("digest")))
-    assert digests[0] == digests[1]
+def test_two_processes_give_bit_identical_builds(smoke_root: Path, tmp_path: Path) -> None:
+    """``svlight smoke`` in a fresh process gives the digest of the module's build made in this one.
+
+    Two processes: this one (which has run other renders before) and a fresh interpreter; the
+    digest covers every unit's key and the checksums of its arrays as read back.
+    """
+    root = tmp_path / "fresh"
+    proc = subprocess.run([sys.executable, "-m", "svlight", "smoke", "--out", str(root), "--workers", "0"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    v = subprocess.run([sys.executable, "-m", "svlight", "verify", str(root)], capture_output=True, text=True)
+    assert v.returncode == 0, v.stdout + v.stderr
+    fresh = next(line for line in v.stdout.splitlines() if line.startswith("digest"))
+    here = verify(Store(str(smoke_root)))
+    assert here.clean and fresh == f"digest {here.digest}"
 
 
 def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: Path) -> None:
-    import shutil
-
-    root = tmp_path / "copy"
-    shutil.copytree(smoke_root, root)
+    root = _copy(smoke_root, tmp_path)
     cfg = _cfg(root, **{"probes.spp": 8, "probes.sampling": "fixed"})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync"))
     ran = {s.name: s.submitted for s in report.stages}
@@ -203,14 +217,15 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
     assert status["render_probes"]["stale"] > 0  # the old probes stay for gc --stale
 
 
-def test_window_portals_are_selectable_for_probes(tmp_path: Path) -> None:
+def test_window_portals_are_selectable_for_probes(smoke_root: Path, tmp_path: Path) -> None:
     """probes.portals reaches the renderer: same expectation as without portals (loosely, at 8 spp)."""
     means = []
     for portals in (False, True):
-        root = tmp_path / f"root{portals}"
+        root = _copy(smoke_root, tmp_path / f"portals{portals}")
         cfg = _cfg(root, **{"probes.portals": portals, "probes.spp": 8})
         report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="render_probes"))
         assert report.exit_code == 0, [s.failures for s in report.stages]
+        assert next(s for s in report.stages if s.name == "render_probes").submitted > 0
         store = Store(str(root))
         rows = current_table(store, "render_probes").to_pylist()
         light = np.stack([store.read_arrays(r["array_path"])["light"] for r in rows])
@@ -219,8 +234,8 @@ def test_window_portals_are_selectable_for_probes(tmp_path: Path) -> None:
     assert means[1] == pytest.approx(means[0], rel=0.35), means
 
 
-def test_bdpt_is_selectable_for_probes_and_cameras(tmp_path: Path) -> None:
-    root = tmp_path / "root"
+def test_bdpt_is_selectable_for_probes_and_cameras(smoke_root: Path, tmp_path: Path) -> None:
+    root = _copy(smoke_root, tmp_path)
     cfg = _cfg(root, **{"probes.integrator": "bdpt", "camera_render.integrator": "bdpt"})
     report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="render_probes"))
     assert report.exit_code == 0, [s.failures for s in report.stages]
