@@ -5,14 +5,14 @@ The kills are placed on progress, not on the clock: the first when the first Zar
 chosen stage appears (a unit killed between writing its arrays and committing its row), the
 others when the root holds N committed units, with N drawn from the reference build's unit count.
 Every trigger fires while the build still has a unit to commit, so every kill lands however fast
-or slow the machine is.
+or slow the machine is. The uninterrupted reference is built in this process (sync executor): the
+resumed multi-process build must match it, so the check spans executors and processes too.
 """
 
 from __future__ import annotations
 
 import os
 import random
-import re
 import signal
 import subprocess
 import sys
@@ -20,7 +20,9 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from pipeline_helpers import procedural_toml, require_scene_sources, run_cli, session_processes
+from pipeline_helpers import procedural_toml, quiet_console, require_scene_sources, session_processes
+from svlight.pipeline.config import load_config
+from svlight.pipeline.runner import BuildOptions, run_build
 from svlight.storage.manifest_io import done_keys, stage_names_on_disk
 from svlight.storage.store import Store
 from svlight.pipeline.verify import verify
@@ -34,12 +36,6 @@ PROGRESS_TIMEOUT_S = 600.0  # a build that makes no progress for this long is st
 def _build_args(cfg: Path, root: Path, until: str | None = "ingest") -> list[str]:
     args = [sys.executable, "-m", "svlight", "build", str(cfg), "--out", str(root), "--workers", "1"]
     return args + (["--until", until] if until else [])
-
-
-def _digest(root: Path) -> str:
-    res = run_cli("verify", str(root))
-    assert res.returncode == 0, res.stdout + res.stderr
-    return re.search(r"^digest ([0-9a-f]{64})$", res.stdout, re.M).group(1)
 
 
 def _wait_gone(sid: int, timeout_s: float = 15.0) -> list:
@@ -91,8 +87,9 @@ def _kill_and_resume(tmp_path: Path, cfg_text: str, until: str | None, kills: in
                      first_stage: str) -> None:
     cfg = tmp_path / "cfg.toml"
     cfg.write_text(cfg_text)
-    ref = subprocess.run(_build_args(cfg, tmp_path / "ref", until), capture_output=True, text=True, timeout=900)
-    assert ref.returncode == 0, ref.stderr
+    ref = run_build(load_config(cfg), str(tmp_path / "ref"), BuildOptions(cluster="sync", until=until),
+                    console=quiet_console())
+    assert ref.exit_code == 0, [s.failures for s in ref.stages]
     total = committed_units(tmp_path / "ref")
     assert total >= kills + 1, f"the reference build has {total} units: too few to kill {kills} times"
 
@@ -112,8 +109,9 @@ def _kill_and_resume(tmp_path: Path, cfg_text: str, until: str | None, kills: in
     _, err = final.communicate(timeout=900)
     assert final.returncode == 0, err
     assert _wait_gone(final.pid) == [], "a worker outlived the finished build"
-    reference = verify(Store(str(tmp_path / "ref")))
-    assert reference.clean and _digest(root) == reference.digest
+    reference, resumed = verify(Store(str(tmp_path / "ref"))), verify(Store(str(root)))
+    assert reference.clean and resumed.clean, resumed.problems
+    assert resumed.digest == reference.digest
 
 
 def test_kill_and_resume(tmp_path: Path) -> None:
