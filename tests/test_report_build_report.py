@@ -40,11 +40,9 @@ def _svlight(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def smoke_root(tmp_path_factory) -> str:
-    root = str(tmp_path_factory.mktemp("smoke") / "build")
-    proc = _svlight("smoke", "--out", root, "--workers", "0", timeout=300)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return root
+def smoke_root(smoke_build: Path) -> str:
+    """The session's smoke build (conftest.py), shared with test_stages_build: only read here."""
+    return str(smoke_build)
 
 
 @pytest.fixture(scope="module")

@@ -32,18 +32,16 @@ def _cfg(root: Path, **overrides):
 
 
 @pytest.fixture(scope="module")
-def smoke_root(tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("smoke")
-    report = run_build(_cfg(root), str(root), BuildOptions(cluster="sync"))
-    assert report.exit_code == 0, [s.failures for s in report.stages]
-    return root
+def smoke_root(smoke_build: Path) -> Path:
+    """The session's smoke build (conftest.py; the config ``_cfg`` gives): read, or copied before a re-build."""
+    return smoke_build
 
 
 def _copy(smoke_root: Path, tmp_path: Path) -> Path:
     """A private copy of the smoke build: a test that changes a setting re-runs only the stages it keys.
 
     The units upstream of the change are the ones the copy already holds (same keys), so the test
-    pays only for what it checks; the copy keeps the module's build untouched for the other tests.
+    pays only for what it checks; the copy keeps the session's build untouched for the other tests.
     """
     root = tmp_path / "copy"
     shutil.copytree(smoke_root, root)
