@@ -30,9 +30,12 @@ def root(tmp_path_factory) -> Path:
     """Three procedural houses at the smoke preset's sizes (8x8 faces, 64x48 images).
 
     The plain boxes style: this file tests the dataset's layout, and furnished homes take twice as long.
+    Adaptive probes stop after two rounds of 4 spp (the preset's 8 to 16 rounds cost half the build,
+    each round one render launch): nothing here reads the probes' noise, only where their values land.
     """
     path = tmp_path_factory.mktemp("split3")
-    cfg = preset_config("smoke", {"scenes": {"source": "procedural", "n_houses": 3, "procedural": {"style": "boxes"}}})
+    cfg = preset_config("smoke", {"scenes": {"source": "procedural", "n_houses": 3, "procedural": {"style": "boxes"}},
+                                  "probes": {"min_rounds": 2, "max_spp": 8}})
     report = run_build(cfg, str(path), BuildOptions(cluster="sync"))
     assert report.exit_code == 0, [s.failures for s in report.stages]
     return path
