@@ -123,6 +123,8 @@ def test_kill_and_resume_through_rendering(tmp_path: Path) -> None:
     """Every stage, renders included: killed units re-render to bit-identical arrays."""
     require_scene_sources()
     # Smoke sizes, two box-room houses: a third of the homes style's build time, and the same stages,
-    # renders and unit commits to kill between.
-    tiny = 'preset = "smoke"\n' + procedural_toml(2, extra='style = "boxes"\n')
+    # renders and unit commits to kill between. Adaptive probes of two rounds (not the preset's 8-16,
+    # one render launch each): a killed probe unit still re-renders its rounds to the same arrays.
+    tiny = ('preset = "smoke"\n' + procedural_toml(2, extra='style = "boxes"\n')
+            + '[probes]\nmin_rounds = 2\nmax_spp = 8\n')
     _kill_and_resume(tmp_path, tiny, None, 3, 20191106, first_stage="render_camera")
