@@ -3,7 +3,8 @@
 A tiny procedural build (two one-room houses at smoke sizes, half of them val, so the split has a
 val house; the light-dominated image rule relaxed so that a bright window does not leave one house
 without images, which would leave no val house) stands in for the demo; every command runs in
-this process through typer's runner.
+this process through typer's runner. Its adaptive probes stop after two 4-spp rounds (the preset's
+8-16 rounds, one render launch each, were most of the build): the commands only need probes.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ n_houses = 2
 max_rooms = 1
 [probe_sampling]
 max_bright_fraction = 0.2
+[probes]
+min_rounds = 2
+max_spp = 8
 [split]
 val_fraction = 0.5
 [train]
