@@ -55,18 +55,20 @@ def test_resume_continues_exactly(tmp_path: Path) -> None:
     try:
         data = write_dataset(tmp_path / "ds", n_images=6, probes_per_image=4, n_val=2)
         base = dict(batch_size=2, loader_workers=0, val_max_batches=1)
-        straight = train(data, str(tmp_path / "a"), TrainConfig(max_steps=6, **base), log=lambda _: None)
-        train(data, str(tmp_path / "b"), TrainConfig(max_steps=3, **base), log=lambda _: None)
+        # Four steps, resumed after two (mid-epoch: 16 train probes in batches of 2); each step of the
+        # paper's network costs ~2 s on one thread, so the halves are as short as they can be.
+        straight = train(data, str(tmp_path / "a"), TrainConfig(max_steps=4, **base), log=lambda _: None)
+        train(data, str(tmp_path / "b"), TrainConfig(max_steps=2, **base), log=lambda _: None)
         # The second half runs with worker processes: the batches must not depend on that.
-        resumed = train(data, str(tmp_path / "b"), TrainConfig(max_steps=6, **{**base, "loader_workers": 2}),
+        resumed = train(data, str(tmp_path / "b"), TrainConfig(max_steps=4, **{**base, "loader_workers": 2}),
                         log=lambda _: None)
     finally:
         torch.use_deterministic_algorithms(False)
     a, b = _rows(tmp_path / "a"), _rows(tmp_path / "b")
-    assert [r["step"] for r in b] == [1, 2, 3, 4, 5, 6]
+    assert [r["step"] for r in b] == [1, 2, 3, 4]
     for ra, rb in zip(a, b):
         assert {k: ra[k] for k in LOSS_KEYS} == {k: rb[k] for k in LOSS_KEYS}, ra["step"]
-    assert len({r["total"] for r in a}) == 6  # the batches really differ step to step
+    assert len({r["total"] for r in a}) == 4  # the batches really differ step to step
     assert straight["train"] == resumed["train"] and straight["val"] == resumed["val"]
     wa = torch.load(last_checkpoint(tmp_path / "a"), weights_only=False)["model"]
     wb = torch.load(last_checkpoint(tmp_path / "b"), weights_only=False)["model"]
