@@ -16,8 +16,10 @@ from pathlib import Path
 import pyarrow.compute as pc
 import pytest
 
-from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml,
+from pipeline_helpers import (build, free_port, kill_session, numbers_config, procedural_toml, quiet_console,
                               require_scene_sources, run_cli, session_processes)
+from svlight.pipeline.config import load_config
+from svlight.pipeline.runner import BuildOptions, run_build
 from svlight.storage.manifest_io import read_stage, stage_names_on_disk
 from svlight.pipeline.errors import EXIT_ENVIRONMENT, EnvironmentFault, LockError
 from svlight.pipeline.gc import gc
@@ -90,8 +92,10 @@ def test_disk_full_stops_with_one_error_line_and_resumes(tmp_path: Path, small_d
     require_scene_sources()
     cfg = tmp_path / "cfg.toml"
     cfg.write_text(procedural_toml(8))
-    ref = run_cli("build", str(cfg), "--out", str(tmp_path / "ref"), "--until", "ingest", "--workers", "0")
-    assert ref.returncode == 0, ref.stderr
+    # The uninterrupted reference in this process (sync): only the builds that hit the full disk need the CLI.
+    ref = run_build(load_config(cfg), str(tmp_path / "ref"), BuildOptions(cluster="sync", until="ingest"),
+                    console=quiet_console())
+    assert ref.exit_code == 0, [s.failures for s in ref.stages]
 
     root = small_disk / "root"
     filler = small_disk / "filler"
@@ -134,11 +138,20 @@ def _stop_cluster(procs: list[subprocess.Popen]) -> None:
         kill_session(proc, grace_s=2.0)
 
 
+SLEEPY = numbers_config(20, scenes={"paths": ["sleep:0.2"]})  # 20 units of 0.2 s: time to kill mid-stage
+
+
+@pytest.fixture(scope="module")
+def sleepy_reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The uninterrupted sync build of ``SLEEPY`` both kill cases compare with (only read)."""
+    root = tmp_path_factory.mktemp("sleepy") / "ref"
+    assert build(SLEEPY, root).exit_code == 0
+    return root
+
+
 @pytest.mark.parametrize("killed", ["scheduler and workers", "workers"])
-def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str) -> None:
-    cfg = numbers_config(20, scenes={"paths": ["sleep:0.2"]})
-    reference = build(cfg, tmp_path / "ref")
-    assert reference.exit_code == 0
+def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str, sleepy_reference: Path) -> None:
+    cfg = SLEEPY
     root = tmp_path / "root"
     address, procs = _start_cluster(tmp_path / "logs1")
     try:
@@ -172,7 +185,7 @@ def test_scheduler_and_workers_killed_mid_build(tmp_path: Path, killed: str) -> 
     finally:
         _stop_cluster(procs)
     assert again.exit_code == 0
-    a, b = verify(Store(str(root))), verify(Store(str(tmp_path / "ref")))
+    a, b = verify(Store(str(root))), verify(Store(str(sleepy_reference)))
     assert a.clean, a.problems
     assert a.digest == b.digest
 
