@@ -19,9 +19,12 @@ from svlight.storage.store import Store
 def test_fixture_houses_build_end_to_end_and_a_broken_jid_fails_alone(tmp_path: Path) -> None:
     d = write_front_dataset(tmp_path / "data", {"good": house_json("good"),
                                                 "broken": house_json("broken", sofa_jid="no-such-sofa")})
+    # Adaptive probes of two 4-spp rounds (the preset's 8-16 rounds are one render launch each): the
+    # assertions need probes that render, filter and fit, not their noise.
     cfg = preset_config("smoke", {"scenes": {"source": "3dfront", "paths": [str(d["front"])],
                                              "threedfront": {"future_path": str(d["future"]),
-                                                             "texture_path": str(d["textures"])}}})
+                                                             "texture_path": str(d["textures"])}},
+                                  "probes": {"min_rounds": 2, "max_spp": 8}})
     root = tmp_path / "root"
     report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="sh_fit"))
     assert report.exit_code == 1  # one house failed, the build went on
