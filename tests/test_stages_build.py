@@ -192,11 +192,9 @@ def test_two_processes_give_bit_identical_builds(smoke_root: Path, tmp_path: Pat
     proc = subprocess.run([sys.executable, "-m", "svlight", "smoke", "--out", str(root), "--workers", "0"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    v = subprocess.run([sys.executable, "-m", "svlight", "verify", str(root)], capture_output=True, text=True)
-    assert v.returncode == 0, v.stdout + v.stderr
-    fresh = next(line for line in v.stdout.splitlines() if line.startswith("digest"))
-    here = verify(Store(str(smoke_root)))
-    assert here.clean and fresh == f"digest {here.digest}"
+    fresh, here = verify(Store(str(root))), verify(Store(str(smoke_root)))
+    assert fresh.clean and here.clean, fresh.problems + here.problems
+    assert fresh.digest == here.digest
 
 
 def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: Path) -> None:
