@@ -90,6 +90,22 @@ def run_cli(*args: str, cwd: str | Path | None = None, timeout: float = 180) -> 
                           timeout=timeout)
 
 
+def cli_here(*args: str) -> subprocess.CompletedProcess:
+    """``svlight ARGS`` through typer's runner in this process: exit status, stdout and stderr apart.
+
+    For tests of what a command prints and returns that need no process of their own (a fresh
+    interpreter costs seconds); ``run_cli`` where the process matters (locks, kills, entry point).
+    """
+    from typer.testing import CliRunner
+
+    from svlight.cli import app
+
+    res = CliRunner().invoke(app, [str(a) for a in args])
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        raise res.exception  # a crash, not an exit status: show its traceback
+    return subprocess.CompletedProcess(list(args), res.exit_code, res.stdout, res.stderr)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

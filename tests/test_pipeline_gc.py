@@ -7,7 +7,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from pipeline_helpers import FILE_REGISTRY, build, numbers_config, run_cli, submitted
+from pipeline_helpers import FILE_REGISTRY, build, cli_here, numbers_config, submitted
 from svlight.storage.manifest_io import compact, part_rel, read_stage
 from svlight.storage.manifest_query import plan_keys, stage_status
 from svlight.pipeline.gc import gc
@@ -96,8 +96,8 @@ def test_gc_stale_drops_units_outside_the_plan(root: Path, compacted: bool) -> N
 
 def test_gc_cli(root: Path) -> None:
     _litter(root)
-    dry = run_cli("gc", str(root), "--dry-run")
+    dry = cli_here("gc", str(root), "--dry-run")
     assert dry.returncode == 0 and f"would remove {TEMP}" in dry.stdout and "3 item(s) to remove" in dry.stdout
-    real = run_cli("gc", str(root))
+    real = cli_here("gc", str(root))
     assert real.returncode == 0 and f"removed {ORPHAN_ZARR}" in real.stdout
     assert verify(Store(str(root))).clean

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline_helpers import FILE_REGISTRY, build, numbers_config, quiet_console, run_cli, submitted
+from pipeline_helpers import FILE_REGISTRY, build, cli_here, numbers_config, quiet_console, submitted
 from svlight.storage.manifest_io import compact, part_rel, read_stage
 from svlight.storage.manifest_query import build_status
 from svlight.pipeline.repair import QUARANTINE, repair
@@ -143,16 +143,16 @@ def test_cli_repair_of_several_kinds_of_damage_at_once(tmp_path: Path) -> None:
     shutil.rmtree(root / rows["n000002"]["array_path"] / "square")
     shutil.rmtree(root / rows["n000003"]["array_path"])
 
-    bad = run_cli("verify", str(root))
+    bad = cli_here("verify", str(root))
     assert bad.returncode == 1
     for unit in ("n000001", "n000002", "n000003"):
         assert unit in bad.stderr
     assert part_rel("squares", rows["n000000"]["unit_key"]) in bad.stderr
     assert "--repair" in bad.stderr
 
-    fixed = run_cli("verify", str(root), "--repair", "--workers", "0")
+    fixed = cli_here("verify", str(root), "--repair", "--workers", "0")
     assert fixed.returncode == 0, fixed.stderr
     assert fixed.stdout.strip().splitlines()[-1] == "clean"
     assert f"digest {digest}" in fixed.stdout
     assert (root / QUARANTINE).is_dir()
-    assert run_cli("verify", str(root)).returncode == 0
+    assert cli_here("verify", str(root)).returncode == 0

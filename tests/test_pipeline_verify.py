@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline_helpers import FILE_REGISTRY, build, numbers_config, run_cli
+from pipeline_helpers import FILE_REGISTRY, build, cli_here, numbers_config
 from svlight.storage.manifest_io import compact, read_stage
 from svlight.storage.store import TMP_MARK, Store
 from svlight.pipeline.verify import verify
@@ -134,7 +134,7 @@ def test_temp_file(root: Path) -> None:
 
 
 def test_cli_exit_status_and_report(root: Path) -> None:
-    clean = run_cli("verify", str(root))
+    clean = cli_here("verify", str(root))
     assert clean.returncode == 0, clean.stderr
     assert f"digest {verify(Store(str(root))).digest}" in clean.stdout
     assert clean.stdout.strip().splitlines()[-1] == "clean"
@@ -145,7 +145,7 @@ def test_cli_exit_status_and_report(root: Path) -> None:
     (root / damaged[1]).unlink()
     (root / ORPHAN_ZARR).mkdir(parents=True)
     (root / damaged[3]).write_bytes(b"")
-    bad = run_cli("verify", str(root))
+    bad = cli_here("verify", str(root))
     assert bad.returncode == 1
     assert "NOT CLEAN: 4 problem(s)" in bad.stdout
     for path in damaged:
