@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipeline_helpers import cli_here
 from svlight.cli import smoke_config
 from svlight.storage.manifest_query import current_table, rejections
 from svlight.dataset.reader import open_dataset
@@ -208,8 +209,9 @@ def test_changing_probe_spp_reruns_only_downstream(smoke_root: Path, tmp_path: P
         assert ran[upstream] == 0, (upstream, ran)
     for downstream in ("render_probes", "filter", "sh_fit", "split"):
         assert ran[downstream] > 0, (downstream, ran)
-    status = json.loads(subprocess.run([sys.executable, "-m", "svlight", "status", str(root), "--json"],
-                                       capture_output=True, text=True, check=True).stdout)
+    res = cli_here("status", str(root), "--json")
+    assert res.returncode == 0, res.stderr
+    status = json.loads(res.stdout)
     assert status["render_probes"]["stale"] > 0  # the old probes stay for gc --stale
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mesh_fixtures import write_obj_room
-from pipeline_helpers import run_cli
+from pipeline_helpers import cli_here
 from svlight.storage.manifest_query import current_table
 from svlight.storage.store import Store
 
@@ -20,8 +20,8 @@ def _config(tmp: Path, folder: Path) -> Path:
 def test_empty_scene_folder_is_a_config_error_naming_it(tmp_path: Path) -> None:
     folder = tmp_path / "scenes"
     folder.mkdir()
-    res = run_cli("build", str(_config(tmp_path, folder)), "--out", str(tmp_path / "root"), "--workers", "0",
-                  "--until", "ingest")
+    res = cli_here("build", str(_config(tmp_path, folder)), "--out", str(tmp_path / "root"), "--workers", "0",
+                   "--until", "ingest")
     assert res.returncode == 2, res.stderr
     (line,) = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
     assert str(folder) in line and "holds no" in line
@@ -33,7 +33,7 @@ def test_duplicate_house_ids_fail_their_units_and_the_build_goes_on(tmp_path: Pa
     write_obj_room(folder / "loft", name="model")
     write_obj_room(folder, name="loft")  # loft.obj at the top: id "loft" again
     root = tmp_path / "root"
-    res = run_cli("build", str(_config(tmp_path, folder)), "--out", str(root), "--workers", "0", "--until", "ingest")
+    res = cli_here("build", str(_config(tmp_path, folder)), "--out", str(root), "--workers", "0", "--until", "ingest")
     assert res.returncode == 1, res.stderr
     rows = {r["unit_id"]: r for r in current_table(Store(str(root)), "ingest", ok_only=False).to_pylist()}
     assert rows["kitchen"]["status"] == "ok" and rows["kitchen"]["n_windows"] == 1
