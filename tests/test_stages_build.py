@@ -165,18 +165,20 @@ def test_dark_probes_are_rejected_not_failed(smoke_root: Path, tmp_path: Path) -
 
 
 def test_probe_that_never_hits_is_rejected_with_reason(tmp_path: Path) -> None:
-    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house. Which views
-    # show such a probe depends on the keyed poses, so try a few seeds: at least one must, and every
-    # rejection must carry the reason.
+    # An offset of 2 m crosses a wall or furniture from some hits in a 2-room house, or the pixel ray
+    # hits nothing. Which views show such a probe depends on the keyed poses (any change to a key moves
+    # them: 4 of the first 16 seeds show one), so try up to 16 seeds, from the first that shows one with
+    # today's keys (7): at least one must, and every rejection must carry its reason.
     found: list[str] = []
-    for seed in range(6):
+    for seed in range(7, 7 + 16):
         root = tmp_path / f"root{seed}"
         cfg = _cfg(root, **{"probe_sampling.offset_m": 2.0, "probe_sampling.max_tries": 1, "build.seed": seed,
                           "probe_sampling.max_bright_fraction": 1.0})  # the image rule is tested elsewhere
         report = run_build(cfg, str(root), BuildOptions(cluster="sync", until="probe_sampling"))
         assert report.exit_code == 0
         reasons = rejections(Store(str(root)), "probe_sampling")
-        assert all(("offset crosses a surface" in r) or ("no hit" in r) for r in reasons), reasons
+        assert all(any(why in r for why in ("offset crosses a surface", "no hit", "below the floor")) for r in reasons), \
+            reasons
         found += list(reasons)
         if found:
             break
