@@ -187,13 +187,28 @@ def test_report_cli_names_the_root_when_there_is_no_build(tmp_path):
     assert not (tmp_path / "rep").exists()
 
 
-def test_preview_of_a_probe_that_was_never_placed_is_refused(smoke_root, tmp_path):
-    table = current_table(Store(smoke_root), "probe_sampling", ok_only=False).to_pylist()
-    unplaced = [r["item_id"] for r in table if r["status"] != "ok"]
-    if not unplaced:
-        pytest.skip("every quadrant of the smoke build got a probe")
+def test_preview_of_a_probe_that_was_never_placed_is_refused(tmp_path):
+    """A quadrant whose probe was rejected has nothing to preview: refused, naming why. Probes 2 m off their
+    surface with one draw are rejected in some views; which views depends on the keyed poses, so seeds are
+    tried from 7 (the first that shows one with today's keys) until a build has such a probe."""
+    from svlight.cli import smoke_config
+    from svlight.pipeline.config import config_from_dict, config_to_dict
+    from svlight.pipeline.runner import BuildOptions, run_build
+
+    for seed in range(7, 7 + 16):
+        root = tmp_path / f"root{seed}"
+        d = config_to_dict(smoke_config(str(root)))
+        d["probe_sampling"].update(offset_m=2.0, max_tries=1, max_bright_fraction=1.0)
+        d["build"]["seed"] = seed
+        assert run_build(config_from_dict(d), str(root), BuildOptions(cluster="sync", until="probe_sampling"),
+                         console=None).exit_code == 0
+        table = current_table(Store(str(root)), "probe_sampling", ok_only=False).to_pylist()
+        unplaced = [r["item_id"] for r in table if r["status"] != "ok"]
+        if unplaced:
+            break
+    assert unplaced, "no seed from 7 to 22 left a quadrant without a probe"
     with pytest.raises(ReportError, match="not placed"):
-        write_probe_preview(smoke_root, unplaced[0], str(tmp_path / "x.png"))
+        write_probe_preview(str(root), unplaced[0], str(tmp_path / "x.png"))
 
 
 # -- small pieces ----------------------------------------------------------------------
