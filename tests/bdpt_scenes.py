@@ -225,20 +225,23 @@ def open_bright_room(integrator: dict[str, Any], res: int = 8) -> mi.Scene:
     return _scene(integrator, sensor, shapes)
 
 
-def separated_panels(integrator: dict[str, Any], res: int = 8, pane: bool = False) -> mi.Scene:
+def separated_panels(integrator: dict[str, Any], res: int = 8, pane: bool = False, wide_light: bool = False
+                     ) -> mi.Scene:
     """Floor, a hovering back panel and a ceiling light, no two surfaces closer than 0.2 m.
 
     Every unweighted strategy then has a bounded geometry term, hence finite variance,
     which the per-strategy tests need (closed boxes have corners where 1/d² diverges).
-    ``pane``: a horizontal ``thindielectric`` sheet 0.2 m under the light, wider than it, so
-    all light leaves through the glass.
+    ``wide_light``: the light 1.2 m wide instead of 0.6 (same power), so that hitting it by chance
+    (s = 0) carries a real share of the MIS weights; ``pane``: a horizontal ``thindielectric``
+    sheet 0.2 m under the light, wider than it, so all light leaves through the glass.
     """
+    half, radiance = (0.6, 2.5) if wide_light else (0.3, 10.0)
     shapes = {
         "floor": _rect((0, -1, 0), (1.2, 1.2), ((1, 0, 0), -90.0), _diffuse(0.7)),
         "panel": _rect((0, 0, -1), (1.0, 0.7), None, _diffuse((0.7, 0.3, 0.2))),
-        "light": _rect((0, 0.9, 0), (0.3, 0.3), ((1, 0, 0), 90.0), _diffuse(0.0), emission=(10.0, 10.0, 10.0)),
+        "light": _rect((0, 0.9, 0), (half, half), ((1, 0, 0), 90.0), _diffuse(0.0), emission=(radiance,) * 3),
     }
     if pane:
-        shapes["pane"] = _rect((0, 0.7, 0), (0.6, 0.6), ((1, 0, 0), 90.0), {"type": "thindielectric"})
+        shapes["pane"] = _rect((0, 0.7, 0), (half + 0.3, half + 0.3), ((1, 0, 0), 90.0), {"type": "thindielectric"})
     sensor = perspective((0, 0.1, 2.0), (0, -0.5, -1.0), res, fov=55.0)
     return _scene(integrator, sensor, shapes)

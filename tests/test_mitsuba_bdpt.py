@@ -212,16 +212,17 @@ def test_portal_light_subpaths_give_each_strategy_its_share() -> None:
 # -- thin glass: a pane makes no vertex, connections pass it with its transmittance ------------
 
 
-def _behind_pane(s: int, t: int, mis: bool, spp: int, seeds: range) -> np.ndarray:
+def _behind_pane(s: int, t: int, mis: bool, spp: int, seeds: range, pane: bool = True) -> np.ndarray:
     integrator = {"type": "bdpt", "strategy_s": s, "strategy_t": t, "strategy_mis": mis}
-    return _renders(scenes.separated_panels(integrator, 8, pane=True), spp, seeds).mean(axis=(1, 2, 3))
+    scene = scenes.separated_panels(integrator, 8, pane=pane, wide_light=True)
+    return _renders(scene, spp, seeds).mean(axis=(1, 2, 3))
 
 
 def test_each_strategy_alone_sees_the_light_through_a_pane() -> None:
     """All light leaves through a pane. Unweighted, the strategies that sample the crossing (s = 0: the camera
     path hits the light; (2, 1): the light subpath crosses and splats) agree with next-event estimation, whose
-    shadow ray is weighted by the pane's transmittance; weighted, they sum to it. With the pane blocking the
-    shadow ray (as before), NEE is 0."""
+    shadow ray is weighted by the pane's transmittance; weighted, they sum to it (a wide light, so that s = 0
+    carries weight). With the pane blocking the shadow ray (as before), NEE is 0."""
     seeds = range(10)
     reference = _behind_pane(1, 2, False, 512, range(200, 210))
     assert np.all(reference > 0)
@@ -231,8 +232,7 @@ def test_each_strategy_alone_sees_the_light_through_a_pane() -> None:
         weighted_sum += _behind_pane(s, 3 - s, True, 256, seeds)
     _assert_agree(weighted_sum, reference)
     # The pane's transmittance is in it: the same light without the pane is brighter by about 1 / T'.
-    open_nee = _renders(scenes.separated_panels({"type": "bdpt", "strategy_s": 1, "strategy_t": 2,
-                                                 "strategy_mis": False}, 8), 512, range(200, 210)).mean(axis=(1, 2, 3))
+    open_nee = _behind_pane(1, 2, False, 512, range(200, 210), pane=False)
     assert 0.85 < reference.mean() / open_nee.mean() < 0.95
 
 
