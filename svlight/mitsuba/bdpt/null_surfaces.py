@@ -48,14 +48,7 @@ def next_ray(si: mi.SurfaceInteraction3f, ray: mi.Ray3f, wo_world: Any, crossed:
 
 def scene_has_straight_passes(scene: mi.Scene) -> bool:
     """Whether any shape of ``scene`` has a BSDF that ``passes_straight``: only then do connections walk."""
-    for shape in scene.shapes():
-        bsdf = shape.bsdf()
-        if bsdf is None:
-            continue
-        flags = bsdf.flags()
-        if mi.has_flag(flags, mi.BSDFFlags.Null) and not mi.has_flag(flags, mi.BSDFFlags.Smooth):
-            return True
-    return False
+    return any(bool(passes_straight(shape.bsdf(), True)) for shape in scene.shapes())
 
 
 def transmittance(scene: mi.Scene, ray: mi.Ray3f, target: Any | None, active: Any) -> Any:
